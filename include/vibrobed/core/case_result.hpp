@@ -1,0 +1,77 @@
+// Everything one case produces: status, timing, measurements and monitors.
+// Plain data; the archive layer writes it, the CLI prints its summary.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "vibrobed/core/particles.hpp"
+#include "vibrobed/core/profile.hpp"
+
+namespace vibrobed {
+
+enum class CaseStatus : int { kPending = 0, kRunning = 1, kDone = 2, kFailed = 3 };
+
+struct Snapshot {
+  double time = 0.0;
+  double vessel_z = 0.0;
+  std::vector<double> x, z, vx, vz;  // all mobile sub-particles, lab frame
+};
+
+// SPEC 7.3 diagnostics.
+struct CaseMonitors {
+  std::array<double, kPairClassCount> max_overlap{};
+  double max_spring_strain = 0.0;
+  long containment_activations = 0;
+  int max_grains_outside = 0;       // over strobes
+  int max_tunnelling = 0;           // ring discs inside a foreign centre disc, max over strobes
+  double mean_tunnelling = 0.0;
+  int max_below_bottom = 0;         // sub-particles below the bottom line, max over strobes
+  double energy_residual = std::numeric_limits<double>::quiet_NaN();  // |budget drift| / energy scale
+  long neighbour_builds = 0;
+};
+
+struct CaseResult {
+  CaseStatus status = CaseStatus::kPending;
+  std::string reason;            // why it failed, empty when done
+  long fail_step = -1;
+  long steps = 0;                // steps after t = 0
+  long settle_steps = 0;
+  double dt = 0.0;
+  double wall_s = 0.0;           // whole case
+  double timed_wall_s = 0.0;     // measurement window only
+  double sub_particle_steps_per_s = 0.0;  // over the measurement window
+  std::uint64_t seed = 0;
+  std::uint64_t state_hash = 0;
+  double final_kinetic_energy = 0.0;
+
+  // Stroboscopic series, one entry per period 1..periods (strobe at the period's end).
+  std::vector<double> strobe_time, z_inside, z_outside, delta_z;
+  double initial_delta_z = std::numeric_limits<double>::quiet_NaN();
+  double initial_z_outside = std::numeric_limits<double>::quiet_NaN();
+  double delta_z_mean = std::numeric_limits<double>::quiet_NaN();
+  double delta_z_sem = std::numeric_limits<double>::quiet_NaN();
+  int delta_z_samples = 0;
+  double z_outside_mean = std::numeric_limits<double>::quiet_NaN();
+
+  // Flow (measurement window).
+  int window_periods = 0;
+  double I = std::numeric_limits<double>::quiet_NaN();
+  double I_per_period = std::numeric_limits<double>::quiet_NaN();  // I / window periods
+  std::vector<double> I_period;       // Sum |net flux| within each window period
+  std::vector<double> gross_period;   // all face crossings within each window period
+  int flow_nx = 0, flow_nz = 0;
+  double flow_cell = 0.0;
+  std::vector<double> flow_jx, flow_jz, displacement_x, displacement_z;
+
+  CaseMonitors monitors;
+  std::vector<Snapshot> snapshots;
+  StepProfile profile;
+};
+
+const char* StatusName(CaseStatus status);
+
+}  // namespace vibrobed

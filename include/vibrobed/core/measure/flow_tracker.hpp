@@ -1,0 +1,63 @@
+// Convective flow between cells of the vessel frame (SPEC 7.2).
+//
+// Every grain's cell is tracked at every step of the measurement window; each
+// face a grain passes is a signed crossing. I = sum over faces of |net flux|,
+// accumulated over the window.
+#pragma once
+
+#include <vector>
+
+namespace vibrobed {
+
+class World;
+struct SceneDef;
+
+class FlowTracker {
+ public:
+  explicit FlowTracker(const SceneDef& scene);
+
+  // Positions are grain centres in the vessel frame (x, z - z_v).
+  void Begin(const std::vector<double>& x, const std::vector<double>& z);
+  void Track(const std::vector<double>& x, const std::vector<double>& z);
+  // Closes a period: I and gross crossings of that period, displacement field.
+  void Strobe(const std::vector<double>& x, const std::vector<double>& z);
+
+  void Begin(const World& world);
+  void Track(const World& world);
+  void Strobe(const World& world);
+
+  int nx() const { return nx_; }
+  int nz() const { return nz_; }
+  double cell_size() const { return cell_; }
+  // Net signed crossings: vertical faces [j * (nx - 1) + i] between cells i and
+  // i + 1 of row j (+ rightwards); horizontal faces [j * nx + i] between rows j
+  // and j + 1 of column i (+ upwards).
+  const std::vector<long>& vertical_faces() const { return vertical_; }
+  const std::vector<long>& horizontal_faces() const { return horizontal_; }
+  double I() const;
+  const std::vector<double>& I_per_period() const { return period_I_; }
+  const std::vector<double>& gross_per_period() const { return period_gross_; }
+  // Per cell [j * nx + i]: J = ((F_left + F_right) / 2, (F_bottom + F_top) / 2).
+  void FlowField(std::vector<double>& jx, std::vector<double>& jz) const;
+  // Per cell: sum of the strobe-to-strobe displacements of the grains that started there.
+  const std::vector<double>& displacement_x() const { return disp_x_; }
+  const std::vector<double>& displacement_z() const { return disp_z_; }
+
+ private:
+  void CellOf(double x, double z, int& i, int& j) const;
+  void Cross(int g, int i, int j);
+  static void VesselFrameCentres(const World& world, std::vector<double>& x, std::vector<double>& z);
+
+  double cell_;
+  int nx_, nz_;
+  std::vector<int> cell_i_, cell_j_;
+  std::vector<long> vertical_, horizontal_;
+  std::vector<long> period_vertical_, period_horizontal_;
+  long period_gross_count_ = 0;
+  std::vector<double> period_I_, period_gross_;
+  std::vector<double> strobe_x_, strobe_z_;
+  std::vector<double> disp_x_, disp_z_;
+  std::vector<double> scratch_x_, scratch_z_;
+};
+
+}  // namespace vibrobed

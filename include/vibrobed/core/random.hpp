@@ -1,0 +1,35 @@
+// Seeded randomness. std::mt19937_64's output sequence is fixed by the C++
+// standard; the conversion to doubles is ours so results do not depend on a
+// library's distribution implementation.
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+namespace vibrobed {
+
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : engine_(seed) {}
+  // Uniform in [0, 1) with 53 random bits.
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// SplitMix64 finaliser: a well-mixed 64-bit function, used to derive seeds.
+constexpr std::uint64_t Mix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// A case's seed depends on the campaign seed and the case id only.
+constexpr std::uint64_t CaseSeed(std::uint64_t campaign_seed, std::uint64_t case_id) {
+  return Mix64(Mix64(campaign_seed) ^ Mix64(case_id + 0x632be59bd9b4e019ULL));
+}
+
+}  // namespace vibrobed

@@ -1,0 +1,136 @@
+#include "vibrobed/core/initial_state.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "vibrobed/core/random.hpp"
+#include "vibrobed/core/scene_checks.hpp"
+#include "vibrobed/core/world.hpp"
+
+namespace vibrobed {
+namespace {
+
+bool SiteIsClear(const World& world, double x, double z) {
+  const WallDiscs& walls = world.walls();
+  const double clearance2 = world.scene().init.clearance * world.scene().init.clearance;
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const Body body = static_cast<Body>(walls.body[w]);
+    if (!world.body_active(body)) continue;
+    const double dx = walls.x[w] - x, dz = walls.z[w] + world.BodyOffset(body) - z;
+    if (dx * dx + dz * dz < clearance2) return false;
+  }
+  if (world.scene().vessel.walls == WallKind::kFlat) {
+    const double r = world.scene().grains.disc_radius;
+    if (x < r || x > world.scene().vessel.width - r) return false;
+  }
+  return true;
+}
+
+long StepsFor(double duration, double dt) { return std::lround(std::max(0.0, duration) / dt); }
+
+VesselMotion PreshakeDrive(const SceneDef& scene, double t0) {
+  VesselMotion m;
+  m.omega = scene.init.preshake_omega;
+  m.amplitude = scene.init.preshake_gamma * scene.gravity.g / (m.omega * m.omega);
+  const double period = 2 * std::numbers::pi / m.omega;
+  m.t0 = t0;
+  m.ramp_up = period;
+  m.ramp_down = period;
+  m.t_end = t0 + scene.init.preshake_periods * period;
+  return m;
+}
+
+}  // namespace
+
+void PlaceGrainsOnLattice(World& world, std::uint64_t seed) {
+  const SceneDef& scene = world.scene();
+  const InitDef& init = scene.init;
+  Random random(seed);
+  const int count = world.grain_count();
+  const double width = scene.vessel.width;
+  int placed = 0;
+  auto place = [&](double x, double z) {
+    const double theta = random.Uniform(0.0, 2 * std::numbers::pi);
+    const double speed = init.max_speed * random.Uniform();
+    const double dir = random.Uniform(0.0, 2 * std::numbers::pi);
+    world.PlaceGrain(placed++, x, z, theta, speed * std::cos(dir), speed * std::sin(dir));
+  };
+  if (init.lattice_rows > 0) {
+    const int cols = (count + init.lattice_rows - 1) / init.lattice_rows;
+    const double sx = width / cols;
+    for (int k = 0; placed < count; ++k) place((k % cols + 0.5) * sx, init.lattice_z0 + (k / cols) * init.lattice_spacing);
+    return;
+  }
+  const double a = init.lattice_spacing;
+  const int cols = static_cast<int>(std::floor(width / a));
+  for (double z = init.lattice_z0; placed < count; z += a) {
+    if (z > init.fill_height) {
+      throw InitialStateError("cannot place " + std::to_string(count) + " grains below the fill height " +
+                              std::to_string(init.fill_height) + " (placed " + std::to_string(placed) + ")");
+    }
+    for (int c = 0; c < cols && placed < count; ++c) {
+      const double x = width / 2 + (c - 0.5 * (cols - 1)) * a;
+      if (SiteIsClear(world, x, z)) place(x, z);
+    }
+  }
+}
+
+long SettleSteps(const World& world) {
+  const InitDef& init = world.scene().init;
+  long steps = StepsFor(init.drag_time, world.dt()) + StepsFor(init.free_settle_time, world.dt());
+  if (init.preshake_periods > 0) {
+    steps += StepsFor(init.preshake_periods * 2 * std::numbers::pi / init.preshake_omega, world.dt());
+  }
+  return steps;
+}
+
+VesselMotion CaseDrive(const World& world) {
+  const SceneDef& scene = world.scene();
+  if (!scene.drive.enabled) return VesselMotion::AtRest();
+  VesselMotion m;
+  m.omega = scene.drive.omega;
+  m.amplitude = scene.drive.gamma * scene.gravity.g / (m.omega * m.omega);
+  m.ramp_up = scene.drive.ramp_periods * DrivePeriod(scene);
+  return m;
+}
+
+void PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress) {
+  const SceneDef& scene = world.scene();
+  const double dt = world.dt();
+  const long drag_steps = StepsFor(scene.init.drag_time, dt);
+  const long free_steps = StepsFor(scene.init.free_settle_time, dt);
+  const long shake_steps = scene.init.preshake_periods > 0
+                               ? StepsFor(scene.init.preshake_periods * 2 * std::numbers::pi / scene.init.preshake_omega, dt)
+                               : 0;
+  const long total = drag_steps + free_steps + shake_steps;
+
+  world.SetBodyActive(kExtensionBody, true);
+  world.SetVesselMotion(VesselMotion::AtRest());
+  world.SetTime(-static_cast<double>(total) * dt);
+  PlaceGrainsOnLattice(world, seed);
+  world.Refresh();
+
+  long done = 0;
+  auto run = [&](long steps) {
+    constexpr long kChunk = 2000;
+    for (long s = 0; s < steps && !world.failure(); s += kChunk) {
+      world.Steps(std::min(kChunk, steps - s));
+      done += std::min(kChunk, steps - s);
+      if (progress && total > 0) progress(static_cast<double>(done) / static_cast<double>(total));
+    }
+  };
+  world.SetDrag(scene.init.drag);
+  run(drag_steps);
+  world.SetDrag(0.0);
+  run(free_steps);
+  if (shake_steps > 0) {
+    world.SetVesselMotion(PreshakeDrive(scene, world.time()));
+    run(shake_steps);
+  }
+  world.SetBodyActive(kExtensionBody, false);
+  world.SetVesselMotion(CaseDrive(world));
+  world.SetTime(0.0);
+  world.Refresh();
+}
+
+}  // namespace vibrobed

@@ -1,0 +1,14 @@
+include(GoogleTest)
+
+add_subdirectory(core)
+file(GLOB _scene_tests ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
+if(_scene_tests)
+  add_subdirectory(scene)
+endif()
+if(NOT VIBROBED_CORE_ONLY)
+  add_subdirectory(app)
+endif()
+
+# The core must stay free of MPI and HDF5 (style rule 1).
+add_test(NAME core_includes_no_mpi_or_hdf5
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)
