@@ -12,7 +12,6 @@ namespace {
 constexpr int kPoeschelSubParticles = 5;
 constexpr long kHealthInterval = 50;      // steps between blow-up checks
 constexpr double kMinDistance2 = 1e-24;   // SPEC: pairs closer than 1e-12 are skipped
-constexpr double kTornStrain = 0.5;
 
 inline int ClassOfMobilePair(std::uint8_t a, std::uint8_t b) { return a + b; }  // 0 cc, 1 cr, 2 rr
 inline int ClassOfWallPair(std::uint8_t a) { return kCentreWall + a; }
@@ -549,9 +548,12 @@ std::optional<Failure> World::CheckHealth() const {
     const int i = bonds_.i[b], j = bonds_.j[b];
     const double d = std::hypot(p_.x[j] - p_.x[i], p_.z[j] - p_.z[i]);
     const double strain = std::abs(d - bonds_.rest[b]) / bonds_.rest[b];
-    if (strain > kTornStrain) {
-      return Failure{"grain " + std::to_string(p_.grain[i]) + " torn apart (spring strain " +
-                         std::to_string(strain) + " > 0.5)",
+    if (strain > scene_.run.torn_strain) {
+      const std::size_t c = static_cast<std::size_t>(p_.grain[i]) * per_grain_;
+      return Failure{"grain " + std::to_string(p_.grain[i]) + " torn apart (spring " + std::to_string(i % per_grain_) +
+                         "-" + std::to_string(j % per_grain_) + " strain " + std::to_string(strain) +
+                         " > " + std::to_string(scene_.run.torn_strain) + ") at x = " + std::to_string(p_.x[c]) +
+                         ", z = " + std::to_string(p_.z[c] - body_z_[kVesselBody]) + " in the vessel frame",
                      step_};
     }
   }

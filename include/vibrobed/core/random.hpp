@@ -27,9 +27,10 @@ constexpr std::uint64_t Mix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// A case's seed depends on the campaign seed and the case id only.
+// A case's seed depends on the campaign seed and the case id only. 63 bits,
+// so that it is a valid TOML integer in a scene file.
 constexpr std::uint64_t CaseSeed(std::uint64_t campaign_seed, std::uint64_t case_id) {
-  return Mix64(Mix64(campaign_seed) ^ Mix64(case_id + 0x632be59bd9b4e019ULL));
+  return Mix64(Mix64(campaign_seed) ^ Mix64(case_id + 0x632be59bd9b4e019ULL)) >> 1;
 }
 
 }  // namespace vibrobed

@@ -98,6 +98,7 @@ struct RunDef {
   std::uint64_t seed = 1;                     // initial-state seed
   double max_dt_fraction = 1.0;               // refuse dt above this fraction of the stability limit
   double wall_time_limit_s = 0.0;             // 0: none
+  double torn_strain = 0.5;                   // a grain with an internal spring strained beyond this is torn: the case fails
 };
 
 // Initial-state protocol (SPEC section 6).

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vibrobed/scene/scene_file.hpp"
@@ -45,5 +46,9 @@ struct CampaignDef {
 
 // Throws InputError naming file, line and key.
 CampaignDef LoadCampaign(const std::filesystem::path& file);
+
+// The same from texts already in memory (a campaign stored in an archive):
+// the scene is `scene_text`, not read from disk.
+CampaignDef ParseCampaign(std::string_view text, std::string_view source_name, std::string_view scene_text);
 
 }  // namespace vibrobed::scene

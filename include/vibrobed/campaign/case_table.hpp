@@ -1,0 +1,32 @@
+// A campaign's cases: the Cartesian grid of its axes times the seed replicas,
+// each with a stable id and a seed that depends on nothing else.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "vibrobed/core/scene_def.hpp"
+#include "vibrobed/scene/campaign_file.hpp"
+
+namespace vibrobed::campaign {
+
+struct PlannedCase {
+  std::int64_t case_id = 0;      // grid_index * replicas + replica
+  std::int64_t grid_index = 0;
+  int replica = 0;
+  std::uint64_t seed = 0;        // CaseSeed(campaign seed, case_id)
+  std::vector<int> value_index;  // per axis, index into Axis::values
+};
+
+struct CaseTable {
+  std::vector<PlannedCase> cases;
+  std::vector<std::vector<double>> grid_params;  // [grid point][axis]
+};
+
+CaseTable ExpandCases(const scene::CampaignDef& campaign);
+
+// The case's scene: base scene, the campaign's [set], the axis values, the
+// matching [[override]]s and the case seed. Throws scene::InputError.
+SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned);
+
+}  // namespace vibrobed::campaign

@@ -1,0 +1,45 @@
+// The MPI campaign runner: rank 0 is the master that hands out cases longest
+// first, the other ranks are workers running the serial core; with one rank,
+// rank 0 runs every case itself. All ranks create and finalise the archive
+// together; during the run each worker writes its own case's rows.
+#pragma once
+
+#include <boost/mpi/communicator.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vibrobed::campaign {
+
+// Exit codes of sweep, resume and rerun (docs/CAMPAIGNS.md).
+enum ExitCode : int {
+  kExitDone = 0,         // every case done
+  kExitInternal = 1,     // unexpected error
+  kExitBadInput = 2,     // bad campaign, scene, archive or command line; nothing was changed
+  kExitSomeFailed = 4,   // the campaign completed, some cases failed (see vibrobed status)
+  kExitResumable = 75,   // stopped by SIGTERM/SIGUSR1: resume continues it (EX_TEMPFAIL)
+};
+
+struct RunnerOptions {
+  std::string command_line;
+  double grace_s = 60.0;             // how long running cases may go on after a stop signal
+  double progress_interval_s = 2.0;  // seconds between progress lines on stderr
+  double poll_sleep_s = 2e-4;        // master and idle workers sleep this long between probes
+};
+
+// Which cases a rerun takes.
+struct RerunSelection {
+  bool failed = false;
+  std::vector<std::int64_t> case_ids;
+  std::string where;  // e.g. "gamma==7 && omega==3"
+};
+
+int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file,
+          const std::optional<std::string>& out, const RunnerOptions& options);
+int Resume(const boost::mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options);
+int Rerun(const boost::mpi::communicator& comm, const std::string& archive_path, const RerunSelection& selection,
+          const RunnerOptions& options);
+
+}  // namespace vibrobed::campaign

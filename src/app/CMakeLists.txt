@@ -1,0 +1,5 @@
+find_package(CLI11 REQUIRED)
+file(GLOB VIBROBED_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(vibrobed ${VIBROBED_APP_SOURCES})
+target_include_directories(vibrobed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vibrobed PRIVATE vibrobed_campaign CLI11::CLI11 fmt::fmt)

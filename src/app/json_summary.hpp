@@ -1,0 +1,17 @@
+// One-line JSON summaries of a case (vibrobed run --json).
+#pragma once
+
+#include <string>
+
+#include "vibrobed/core/case_result.hpp"
+#include "vibrobed/core/scene_def.hpp"
+
+namespace vibrobed::app {
+
+std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& result);
+
+// A JSON number, or null for NaN and infinities.
+std::string JsonNumber(double value);
+std::string JsonString(const std::string& text);
+
+}  // namespace vibrobed::app

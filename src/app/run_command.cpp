@@ -1,0 +1,171 @@
+// vibrobed run SCENE: one case from the command line.
+#include <unistd.h>
+
+#include <boost/mpi/environment.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "commands.hpp"
+#include "json_summary.hpp"
+#include "vibrobed/archive/archive.hpp"
+#include "vibrobed/archive/xdmf.hpp"
+#include "vibrobed/campaign/build_info.hpp"
+#include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/core/case_runner.hpp"
+#include "vibrobed/core/measure/flow_tracker.hpp"
+#include "vibrobed/scene/scene_file.hpp"
+
+namespace vibrobed::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kExitCaseFailed = 3;
+
+class ProgressLine {
+ public:
+  ProgressLine() : tty_(isatty(STDERR_FILENO) != 0) {}
+  void Update(std::string_view stage, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000) && fraction < 1.0) return;
+    last_ = now;
+    std::fprintf(stderr, "%svibrobed: %-6.*s %5.1f%%%s", tty_ ? "\r" : "", static_cast<int>(stage.size()), stage.data(),
+                 100.0 * fraction, tty_ ? "" : "\n");
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void End() {
+    if (shown_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool tty_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
+  std::string text = "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"" + scene.name +
+                     "\"\nscene = \"" + fs::absolute(o.scene_file).string() + "\"\nreplicas = 1\nseed = " +
+                     std::to_string(scene.run.seed) + "\n";
+  if (!o.overrides.empty()) {
+    text += "[set]\n";
+    for (const auto& kv : o.overrides) {
+      const auto eq = kv.find('=');
+      text += "\"" + kv.substr(0, eq) + "\" = " + kv.substr(eq + 1) + "\n";
+    }
+  }
+  return text;
+}
+
+void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::string& scene_text, const CaseResult& r,
+                      double start, double end) {
+  boost::mpi::environment env(boost::mpi::threading::single, false);
+  archive::Layout layout;
+  layout.cases = 1;
+  layout.grid_points = 1;
+  layout.max_periods = std::max<int>(1, static_cast<int>(std::lround(scene.run.periods)));
+  layout.max_window = std::max(1, layout.max_periods - scene.run.transient_periods);
+  const FlowTracker flow(scene);
+  layout.flow_nx = flow.nx();
+  layout.flow_nz = flow.nz();
+  layout.snapshot_frames = static_cast<int>(r.snapshots.size());
+  layout.sub_particles = r.snapshots.empty() ? 0 : static_cast<std::int64_t>(r.snapshots.front().x.size());
+  layout.attempt_capacity = 4;
+  const campaign::BuildInfo build = campaign::CurrentBuildInfo(true);
+  archive::Provenance prov{scene.name, SynthesizedCampaign(o, scene), scene_text, build.git_commit, build.git_dirty,
+                           build.compiler, build.mpi_version, build.hdf5_version, scene.run.seed};
+  archive::CasePlan plan;
+  plan.seed = scene.run.seed;
+  plan.gamma = scene.drive.gamma;
+  plan.omega = scene.drive.omega;
+  plan.dc = scene.tube.enabled ? scene.tube.dc : std::nan("");
+  const std::string path = *o.out;
+  const std::string partial = path + ".partial";
+  {
+    archive::Archive a = archive::Archive::Create(partial, MPI_COMM_SELF, layout, prov, {plan}, {{}});
+    const std::string host = campaign::HostName();
+    const std::int64_t run_row = a.ReserveRows(1);
+    a.WriteRun(run_row, {"run", o.command_line, start, end, 1, build.git_commit, r.status == CaseStatus::kDone ? 0 : kExitCaseFailed});
+    a.WriteResult(0, r, 0, host, start, end);
+    a.WriteAttempt(0, {0, static_cast<int>(run_row), static_cast<int>(r.status), r.reason, 0, host, start, end, end - start});
+    a.WriteStatus(0, r.status, r.reason);
+    const std::vector<archive::Aggregate> agg =
+        archive::ComputeAggregates(a.ReadSummary(), 1);
+    a.WriteAggregates(agg);
+    a.Flush();
+    a.Close();
+  }
+  fs::rename(partial, path);
+  if (!r.snapshots.empty()) archive::WriteXdmf(path, layout, r);
+}
+
+}  // namespace
+
+int RunOneCase(const RunOptions& o) {
+  SceneDef scene;
+  std::string scene_text;
+  try {
+    std::vector<std::string> overrides = o.overrides;
+    if (o.seed) overrides.push_back("run.seed=" + std::to_string(*o.seed));
+    scene::SceneDocument doc = scene::SceneDocument::FromFile(o.scene_file);
+    for (const auto& kv : overrides) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) {
+        throw scene::InputError(o.scene_file, 0, kv, "--set needs section.key=value");
+      }
+      doc.Set(kv.substr(0, eq), kv.substr(eq + 1), "--set");
+    }
+    scene = doc.Build();
+    scene_text = doc.text();
+  } catch (const scene::InputError& e) {
+    std::fprintf(stderr, "vibrobed: %s\n", e.what());
+    return campaign::kExitBadInput;
+  }
+  if (o.out) {
+    std::error_code ec;
+    const fs::path out(*o.out);
+    const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    if (fs::exists(out, ec)) {
+      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n", o.out->c_str());
+      return campaign::kExitBadInput;
+    }
+    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
+      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n", dir.c_str());
+      return campaign::kExitBadInput;
+    }
+  }
+  ProgressLine progress;
+  CaseHooks hooks;
+  hooks.progress = [&](std::string_view stage, double f) { progress.Update(stage, f); };
+  const double start = campaign::UnixTime();
+  const CaseResult r = RunCase(scene, hooks);
+  const double end = campaign::UnixTime();
+  progress.End();
+  if (o.out) {
+    try {
+      WriteCaseArchive(o, scene, scene_text, r, start, end);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", o.out->c_str(), e.what());
+      return campaign::kExitInternal;
+    }
+  }
+  if (o.json) {
+    std::printf("%s\n", CaseSummaryJson(scene, r).c_str());
+  } else {
+    std::printf("%s: %s%s%s after %ld steps in %.2f s (%.3g sub-particle steps/s)\n", scene.name.c_str(),
+                StatusName(r.status), r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps, r.wall_s,
+                r.sub_particle_steps_per_s);
+    if (std::isfinite(r.delta_z_mean)) {
+      std::printf("  delta z = %.3f +- %.3f (initial %.3f)\n", r.delta_z_mean, r.delta_z_sem, r.initial_delta_z);
+    }
+    if (std::isfinite(r.I)) std::printf("  I = %.0f over %d periods (%.1f per period)\n", r.I, r.window_periods, r.I_per_period);
+  }
+  return r.status == CaseStatus::kDone ? campaign::kExitDone : kExitCaseFailed;
+}
+
+}  // namespace vibrobed::app

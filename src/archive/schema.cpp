@@ -1,0 +1,105 @@
+#include "schema.hpp"
+
+namespace vibrobed::archive {
+
+const std::vector<Column>& Columns() {
+  using T = ColumnType;
+  using S = ColumnShape;
+  static const std::vector<Column> columns = {
+      // Plan: known at creation.
+      {"cases/case_id", T::kI64, S::kCases, "1", "stable case id: grid_index * replicas + replica"},
+      {"cases/grid_index", T::kI64, S::kCases, "1", "row of /grid/params this case belongs to"},
+      {"cases/replica", T::kI32, S::kCases, "1", "seed replica index within the grid point"},
+      {"cases/seed", T::kU64, S::kCases, "1", "initial-state seed, from (campaign seed, case id) only"},
+      {"cases/params", T::kF64, S::kCaseAxes, "scene units", "swept axis values (index into the axis list for non-numbers); axis keys in attribute 'axes'"},
+      {"cases/gamma", T::kF64, S::kCases, "1", "drive Gamma = a omega^2 / g of the case's scene"},
+      {"cases/omega", T::kF64, S::kCases, "1/time", "drive angular frequency of the case's scene"},
+      {"cases/dc", T::kF64, S::kCases, "length", "tube centre-line width Dc (NaN without tube)"},
+      // Status: written by the worker.
+      {"cases/status", T::kI32, S::kCases, "enum", "0 pending, 1 running, 2 done, 3 failed"},
+      {"cases/reason", T::kReason, S::kCases, "text", "why the case failed or was interrupted"},
+      {"cases/worker_rank", T::kI32, S::kCases, "1", "MPI rank of the last attempt"},
+      {"cases/host", T::kHost, S::kCases, "text", "host of the last attempt"},
+      {"cases/start_time", T::kF64, S::kCases, "s since epoch", "start of the last attempt"},
+      {"cases/end_time", T::kF64, S::kCases, "s since epoch", "end of the last attempt"},
+      {"cases/wall_s", T::kF64, S::kCases, "s", "wall time of the last attempt"},
+      {"cases/timed_wall_s", T::kF64, S::kCases, "s", "wall time of the measurement window"},
+      {"cases/steps", T::kI64, S::kCases, "1", "time steps after t = 0"},
+      {"cases/settle_steps", T::kI64, S::kCases, "1", "time steps of the initial-state protocol"},
+      {"cases/fail_step", T::kI64, S::kCases, "1", "step after t = 0 at which the case failed, -1 if it did not"},
+      {"cases/dt", T::kF64, S::kCases, "time", "time step used"},
+      {"cases/sub_particle_steps_per_s", T::kF64, S::kCases, "1/s", "throughput over the measurement window"},
+      {"cases/state_hash", T::kU64, S::kCases, "1", "FNV-1a hash of the final positions, velocities and time"},
+      {"cases/final_kinetic_energy", T::kF64, S::kCases, "energy", "kinetic energy at the end"},
+      // Surface levels.
+      {"cases/initial_delta_z", T::kF64, S::kCases, "length", "delta z after settling, at t = 0"},
+      {"cases/delta_z_mean", T::kF64, S::kCases, "length", "mean delta z over the measurement window (even number of strobes)"},
+      {"cases/delta_z_sem", T::kF64, S::kCases, "length", "block-averaged standard error of delta_z_mean (blocks of 4 strobes)"},
+      {"cases/delta_z_samples", T::kI32, S::kCases, "1", "strobes in delta_z_mean"},
+      {"cases/z_outside_mean", T::kF64, S::kCases, "length", "mean outside surface level over the window"},
+      {"cases/strobe_time", T::kF64, S::kCasePeriods, "time", "time of each strobe (end of each period)"},
+      {"cases/z_inside", T::kF64, S::kCasePeriods, "length", "surface level inside the tube at each strobe, lab frame"},
+      {"cases/z_outside", T::kF64, S::kCasePeriods, "length", "surface level outside the tube at each strobe, lab frame"},
+      {"cases/delta_z", T::kF64, S::kCasePeriods, "length", "z_inside - z_outside at each strobe"},
+      // Flow.
+      {"cases/window_periods", T::kI32, S::kCases, "1", "periods in the measurement window"},
+      {"cases/I", T::kF64, S::kCases, "grains", "convection strength: sum over faces of |net crossings| over the window"},
+      {"cases/I_per_period", T::kF64, S::kCases, "grains/period", "I divided by the window periods"},
+      {"cases/I_period", T::kF64, S::kCaseWindow, "grains", "sum over faces of |net crossings| within each window period"},
+      {"cases/gross_period", T::kF64, S::kCaseWindow, "crossings", "all face crossings within each window period"},
+      {"cases/flow_jx", T::kF64, S::kCaseFlow, "grains", "flow field per cell: (F_left + F_right) / 2 of net face crossings"},
+      {"cases/flow_jz", T::kF64, S::kCaseFlow, "grains", "flow field per cell: (F_bottom + F_top) / 2 of net face crossings"},
+      {"cases/displacement_x", T::kF64, S::kCaseFlow, "length", "summed strobe-to-strobe x displacements of grains starting in the cell"},
+      {"cases/displacement_z", T::kF64, S::kCaseFlow, "length", "summed strobe-to-strobe z displacements of grains starting in the cell"},
+      // Monitors.
+      {"cases/max_overlap", T::kF64, S::kCaseOverlap, "length", "max overlap per pair class: c-c, c-r, r-r, c-v, r-v, plate"},
+      {"cases/max_spring_strain", T::kF64, S::kCases, "1", "max |d - l| / l of internal springs (> 0.5: torn)"},
+      {"cases/containment_activations", T::kI64, S::kCases, "sub-particle steps", "steps x sub-particles with a side backstop pushing"},
+      {"cases/max_grains_outside", T::kI32, S::kCases, "grains", "max over strobes of grains outside the vessel"},
+      {"cases/max_tunnelling", T::kI32, S::kCases, "ring discs", "max over strobes of ring discs inside a foreign centre disc"},
+      {"cases/mean_tunnelling", T::kF64, S::kCases, "ring discs", "mean over strobes of ring discs inside a foreign centre disc"},
+      {"cases/max_below_bottom", T::kI32, S::kCases, "sub-particles", "max over strobes of sub-particles below the bottom line"},
+      {"cases/energy_residual", T::kF64, S::kCases, "1", "max relative drift of the energy budget (NaN unless measured)"},
+      {"cases/neighbour_builds", T::kI64, S::kCases, "1", "Verlet list rebuilds"},
+      {"cases/profile_s", T::kF64, S::kCasePhases, "s", "time per step phase: integrate, neighbours, bonds, pairs, walls, fields, checks, measure"},
+      // Snapshots (only when the scene asks).
+      {"cases/snapshot_time", T::kF64, S::kCaseFrames, "time", "time of each snapshot"},
+      {"cases/snapshot_vessel_z", T::kF64, S::kCaseFrames, "length", "vessel displacement at each snapshot"},
+      {"cases/snapshot_x", T::kF64, S::kCaseFrameParticles, "length", "sub-particle x, lab frame"},
+      {"cases/snapshot_z", T::kF64, S::kCaseFrameParticles, "length", "sub-particle z, lab frame"},
+      {"cases/snapshot_vx", T::kF64, S::kCaseFrameParticles, "length/time", "sub-particle x velocity"},
+      {"cases/snapshot_vz", T::kF64, S::kCaseFrameParticles, "length/time", "sub-particle z velocity"},
+      // Grid and aggregates.
+      {"grid/params", T::kF64, S::kGridAxes, "scene units", "axis values of each grid point; keys in attribute 'axes'"},
+      {"aggregates/delta_z_mean", T::kF64, S::kGrid, "length", "mean over finished replicas of delta_z_mean"},
+      {"aggregates/delta_z_sd", T::kF64, S::kGrid, "length", "standard deviation over replicas of delta_z_mean"},
+      {"aggregates/delta_z_sem", T::kF64, S::kGrid, "length", "standard error: sd / sqrt(n)"},
+      {"aggregates/delta_z_n", T::kI32, S::kGrid, "1", "replicas with a finite delta_z_mean"},
+      {"aggregates/I_mean", T::kF64, S::kGrid, "grains", "mean over finished replicas of I"},
+      {"aggregates/I_sd", T::kF64, S::kGrid, "grains", "standard deviation over replicas of I"},
+      {"aggregates/I_sem", T::kF64, S::kGrid, "grains", "standard error of I_mean"},
+      {"aggregates/I_n", T::kI32, S::kGrid, "1", "replicas with a finite I"},
+      {"aggregates/done", T::kI32, S::kGrid, "1", "replicas done"},
+      {"aggregates/failed", T::kI32, S::kGrid, "1", "replicas failed"},
+      // Every attempt, every invocation.
+      {"attempts/case_id", T::kI64, S::kAttempts, "1", "case of the attempt, -1: unused row"},
+      {"attempts/run", T::kI32, S::kAttempts, "1", "row of /runs that made the attempt"},
+      {"attempts/outcome", T::kI32, S::kAttempts, "enum", "1 running (never finished), 2 done, 3 failed, 0 interrupted"},
+      {"attempts/reason", T::kReason, S::kAttempts, "text", "failure or interruption reason"},
+      {"attempts/worker_rank", T::kI32, S::kAttempts, "1", "MPI rank"},
+      {"attempts/host", T::kHost, S::kAttempts, "text", "host"},
+      {"attempts/start_time", T::kF64, S::kAttempts, "s since epoch", "start"},
+      {"attempts/end_time", T::kF64, S::kAttempts, "s since epoch", "end"},
+      {"attempts/wall_s", T::kF64, S::kAttempts, "s", "wall time"},
+      {"runs/kind", T::kKind, S::kRuns, "text", "sweep, resume, rerun or run"},
+      {"runs/command", T::kCommand, S::kRuns, "text", "command line"},
+      {"runs/start_time", T::kF64, S::kRuns, "s since epoch", "start of the invocation"},
+      {"runs/end_time", T::kF64, S::kRuns, "s since epoch", "end of the invocation (NaN if it never ended)"},
+      {"runs/ranks", T::kI32, S::kRuns, "1", "MPI ranks"},
+      {"runs/git_commit", T::kHost, S::kRuns, "text", "git commit of the binary"},
+      {"runs/exit_code", T::kI32, S::kRuns, "1", "exit code, -1 while running or if killed"},
+  };
+  return columns;
+}
+
+}  // namespace vibrobed::archive

@@ -1,0 +1,39 @@
+// The archive's dataset table: names, types, shapes, units and descriptions.
+// docs/ARCHIVE.md is the human-readable copy; keep both in step.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace vibrobed::archive {
+
+enum class ColumnType { kF64, kI64, kI32, kU64, kReason, kHost, kCommand, kKind };
+
+enum class ColumnShape {
+  kCases,          // [cases]
+  kCaseAxes,       // [cases, axes]
+  kCasePeriods,    // [cases, max_periods]
+  kCaseWindow,     // [cases, max_window]
+  kCaseFlow,       // [cases, nz, nx]
+  kCaseOverlap,    // [cases, 6]
+  kCasePhases,     // [cases, 8]
+  kCaseFrames,     // [cases, frames]
+  kCaseFrameParticles,  // [cases, frames, sub_particles]
+  kGrid,           // [grid_points]
+  kGridAxes,       // [grid_points, axes]
+  kAttempts,       // [attempts], extensible
+  kRuns,           // [runs], extensible
+};
+
+struct Column {
+  const char* name;
+  ColumnType type;
+  ColumnShape shape;
+  const char* units;
+  const char* description;
+};
+
+// Every dataset of a schema-version-1 archive (snapshot ones only when frames > 0).
+const std::vector<Column>& Columns();
+
+}  // namespace vibrobed::archive

@@ -1,0 +1,314 @@
+// Campaign files: a base scene, overrides for every case, sweep axes and
+// per-case overrides. Individual cases are built (and may fail) later.
+#include "vibrobed/scene/campaign_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+
+#include "scene_keys.hpp"
+#include "toml_util.hpp"
+
+namespace vibrobed::scene {
+namespace {
+
+constexpr int kMaxReplicas = 1000000;
+const std::vector<std::string> kSections = {"campaign", "set", "axes", "override"};
+const std::vector<std::string> kCampaignKeys = {"name",   "scene",  "replicas",
+                                                "seed",   "output", "case_wall_time_limit_s"};
+const std::vector<std::string> kOverrideKeys = {"where", "set"};
+
+// Errors located in the campaign file.
+struct Reporter {
+  std::string file;
+
+  [[noreturn]] void Fail(int line, const std::string& key, const std::string& reason) const {
+    throw InputError(file, line, key, reason);
+  }
+  std::string Origin(int line) const { return fmt::format("{}:{}", file, line); }
+};
+
+std::string UnknownName(std::string_view what, std::string_view name, const std::vector<std::string>& known) {
+  std::string reason = fmt::format("unknown {} '{}'", what, name);
+  if (auto near = detail::Nearest(name, known)) return reason + fmt::format(", did you mean '{}'?", *near);
+  return reason + fmt::format(" (expected one of: {})", detail::JoinNames(known));
+}
+
+bool IsScalar(const toml::node& n) {
+  return n.is_integer() || n.is_floating_point() || n.is_string() || n.is_boolean();
+}
+
+AxisValue MakeAxisValue(const toml::node& n, std::size_t index) {
+  AxisValue value;
+  value.toml_text = detail::TomlText(n);
+  value.is_number = n.is_integer() || n.is_floating_point();
+  value.number = value.is_number ? n.value<double>().value_or(0.0) : static_cast<double>(index);
+  return value;
+}
+
+bool SameValue(const AxisValue& a, const AxisValue& b) {
+  if (a.is_number != b.is_number) return false;
+  return a.is_number ? a.number == b.number : a.toml_text == b.toml_text;
+}
+
+const toml::table* SectionTable(const toml::table& root, std::string_view name, const Reporter& report) {
+  const toml::node* node = root.get(name);
+  if (node == nullptr) return nullptr;
+  if (const toml::table* table = node->as_table()) return table;
+  report.Fail(detail::LineOf(*node), std::string(name),
+              fmt::format("[{}] must be a table, got {}", name, detail::TypeName(*node)));
+}
+
+// Validate one scene override on its own and on a copy of the base scene.
+void CheckSceneValue(const SceneDocument& base, const detail::FlatEntry& entry, const Reporter& report) {
+  if (auto problem = detail::CheckValue(entry.key, *entry.value)) {
+    const int line = problem->at != nullptr ? detail::LineOf(*problem->at) : entry.line;
+    report.Fail(line, entry.key, problem->reason);
+  }
+  SceneDocument probe = base;
+  probe.Set(entry.key, detail::TomlText(*entry.value), report.Origin(entry.line));
+}
+
+std::string RequiredString(const toml::table& table, std::string_view key, const Reporter& report, int table_line) {
+  const toml::node* node = table.get(key);
+  const std::string dotted = fmt::format("campaign.{}", key);
+  if (node == nullptr) report.Fail(table_line, dotted, "missing (required)");
+  const auto* s = node->as_string();
+  if (s == nullptr) {
+    report.Fail(detail::LineOf(*node), dotted, fmt::format("expected a string, got {}", detail::TypeName(*node)));
+  }
+  if (s->get().empty()) report.Fail(detail::LineOf(*node), dotted, "must not be empty");
+  return s->get();
+}
+
+std::int64_t IntegerAtLeast(const toml::node& node, std::string_view key, std::int64_t lo, std::int64_t hi,
+                            const Reporter& report) {
+  const std::string dotted = fmt::format("campaign.{}", key);
+  const auto* i = node.as_integer();
+  if (i == nullptr) {
+    report.Fail(detail::LineOf(node), dotted, fmt::format("expected an integer, got {}", detail::TypeName(node)));
+  }
+  if (i->get() < lo || i->get() > hi) {
+    report.Fail(detail::LineOf(node), dotted, fmt::format("must be in [{}, {}], got {}", lo, hi, i->get()));
+  }
+  return i->get();
+}
+
+void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef& c, const Reporter& report) {
+  for (const auto& [key, node] : detail::InFileOrder(table)) {
+    if (std::find(kCampaignKeys.begin(), kCampaignKeys.end(), key->str()) == kCampaignKeys.end()) {
+      report.Fail(detail::LineOf(*key), fmt::format("campaign.{}", key->str()),
+                  UnknownName("key", key->str(), kCampaignKeys));
+    }
+  }
+  c.name = table.contains("name") ? RequiredString(table, "name", report, table_line) : c.file.stem().string();
+  const std::string scene = RequiredString(table, "scene", report, table_line);
+  c.scene_file = std::filesystem::path(scene).is_absolute() ? std::filesystem::path(scene)
+                                                            : (c.file.parent_path() / scene).lexically_normal();
+  if (const toml::node* n = table.get("replicas")) {
+    c.replicas = static_cast<int>(IntegerAtLeast(*n, "replicas", 1, kMaxReplicas, report));
+  }
+  if (const toml::node* n = table.get("seed")) {
+    c.seed = static_cast<std::uint64_t>(
+        IntegerAtLeast(*n, "seed", 0, std::numeric_limits<std::int64_t>::max(), report));
+  }
+  c.output = table.contains("output") ? RequiredString(table, "output", report, table_line) : c.name + ".h5";
+  if (const toml::node* n = table.get("case_wall_time_limit_s")) {
+    const std::optional<double> v = n->is_number() ? n->value<double>() : std::nullopt;
+    if (!v || !(*v >= 0.0) || *v == std::numeric_limits<double>::infinity()) {
+      report.Fail(detail::LineOf(*n), "campaign.case_wall_time_limit_s", "expected a number >= 0 (0: no limit)");
+    }
+    c.case_wall_time_limit_s = *v;
+  }
+}
+
+// Flattened entries, each key at most once ("a.b" and a.b are the same key).
+std::vector<detail::FlatEntry> UniqueEntries(const toml::table& table, const Reporter& report) {
+  std::vector<detail::FlatEntry> entries = detail::Flatten(table);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (entries[i].key == entries[j].key) {
+        report.Fail(entries[i].line, entries[i].key, fmt::format("given twice (first on line {})", entries[j].line));
+      }
+    }
+  }
+  return entries;
+}
+
+void ParseSet(const toml::table& table, SceneDocument& base, CampaignDef& c, const Reporter& report) {
+  for (const detail::FlatEntry& entry : UniqueEntries(table, report)) {
+    CheckSceneValue(base, entry, report);
+    const std::string text = detail::TomlText(*entry.value);
+    base.Set(entry.key, text, report.Origin(entry.line));
+    c.set.emplace_back(entry.key, text);
+  }
+}
+
+void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef& c, const Reporter& report) {
+  for (const detail::FlatEntry& entry : UniqueEntries(table, report)) {
+    const toml::array* list = entry.value->as_array();
+    if (list == nullptr) {
+      report.Fail(entry.line, entry.key,
+                  fmt::format("an axis must be a list of values, e.g. [5.0, 6.0], got {}",
+                              detail::TypeName(*entry.value)));
+    }
+    if (list->empty()) report.Fail(entry.line, entry.key, "an axis must list at least one value");
+    for (const auto& [key, unused] : c.set) {
+      if (key == entry.key) report.Fail(entry.line, entry.key, "is both an axis and in [set]");
+    }
+    Axis axis{entry.key, {}};
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const toml::node& element = *list->get(i);
+      const int line = detail::LineOf(element);
+      if (!IsScalar(element)) {
+        report.Fail(line, entry.key, fmt::format("axis values must be scalars (number, string or boolean), got {}",
+                                                 detail::TypeName(element)));
+      }
+      CheckSceneValue(base, {entry.key, &element, line}, report);
+      AxisValue value = MakeAxisValue(element, i);
+      for (const AxisValue& seen : axis.values) {
+        if (SameValue(seen, value)) report.Fail(line, entry.key, fmt::format("value {} is listed twice", value.toml_text));
+      }
+      axis.values.push_back(std::move(value));
+    }
+    c.axes.push_back(std::move(axis));
+  }
+}
+
+const Axis* FindAxis(const CampaignDef& c, std::string_view key) {
+  for (const Axis& axis : c.axes) {
+    if (axis.key == key) return &axis;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> AxisKeys(const CampaignDef& c) {
+  std::vector<std::string> keys;
+  for (const Axis& axis : c.axes) keys.push_back(axis.key);
+  return keys;
+}
+
+const toml::table& OverridePart(const toml::table& table, std::string_view part, int line, const Reporter& report) {
+  const std::string key = fmt::format("override.{}", part);
+  const toml::node* node = table.get(part);
+  if (node == nullptr) report.Fail(line, key, "missing (each [[override]] needs where and set)");
+  const toml::table* sub = node->as_table();
+  if (sub == nullptr) {
+    report.Fail(detail::LineOf(*node), key,
+                fmt::format("expected an inline table {{ \"section.key\" = value }}, got {}", detail::TypeName(*node)));
+  }
+  if (sub->empty()) report.Fail(detail::LineOf(*node), key, "must not be empty");
+  return *sub;
+}
+
+CaseOverride ParseOneOverride(const toml::table& table, const SceneDocument& base, const CampaignDef& c,
+                              const Reporter& report) {
+  CaseOverride override_def;
+  override_def.line = detail::LineOf(table);
+  for (const auto& [key, node] : detail::InFileOrder(table)) {
+    if (std::find(kOverrideKeys.begin(), kOverrideKeys.end(), key->str()) == kOverrideKeys.end()) {
+      report.Fail(detail::LineOf(*key), fmt::format("override.{}", key->str()),
+                  UnknownName("key", key->str(), kOverrideKeys));
+    }
+  }
+  for (const detail::FlatEntry& entry : UniqueEntries(OverridePart(table, "where", override_def.line, report), report)) {
+    const Axis* axis = FindAxis(c, entry.key);
+    if (axis == nullptr) {
+      std::string reason = fmt::format("'{}' is not an axis", entry.key);
+      if (auto near = detail::Nearest(entry.key, AxisKeys(c))) reason += fmt::format(", did you mean '{}'?", *near);
+      report.Fail(entry.line, entry.key,
+                  fmt::format("{} (where keys must be [axes] keys: {})", reason, detail::JoinNames(AxisKeys(c))));
+    }
+    if (!IsScalar(*entry.value)) {
+      report.Fail(entry.line, entry.key, fmt::format("expected a scalar value, got {}", detail::TypeName(*entry.value)));
+    }
+    const AxisValue wanted = MakeAxisValue(*entry.value, 0);
+    const auto match = std::find_if(axis->values.begin(), axis->values.end(),
+                                    [&](const AxisValue& v) { return SameValue(v, wanted); });
+    if (match == axis->values.end()) {
+      std::vector<std::string> texts;
+      for (const AxisValue& v : axis->values) texts.push_back(v.toml_text);
+      report.Fail(entry.line, entry.key,
+                  fmt::format("value {} is not among the axis values [{}]", wanted.toml_text, detail::JoinNames(texts)));
+    }
+    override_def.where.emplace_back(entry.key, *match);
+  }
+  for (const detail::FlatEntry& entry : UniqueEntries(OverridePart(table, "set", override_def.line, report), report)) {
+    if (FindAxis(c, entry.key) != nullptr) {
+      report.Fail(entry.line, entry.key, "an [[override]] may not set an axis key");
+    }
+    CheckSceneValue(base, entry, report);
+    override_def.set.emplace_back(entry.key, detail::TomlText(*entry.value));
+  }
+  return override_def;
+}
+
+void ParseOverrides(const toml::node& node, const SceneDocument& base, CampaignDef& c, const Reporter& report) {
+  const toml::array* list = node.as_array();
+  if (list == nullptr || !list->is_array_of_tables()) {
+    report.Fail(detail::LineOf(node), "override", "write per-case overrides as [[override]] tables");
+  }
+  for (const toml::node& element : *list) {
+    c.overrides.push_back(ParseOneOverride(*element.as_table(), base, c, report));
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// Shared by LoadCampaign and ParseCampaign; `scene_text` given means the scene
+// is not read from disk (a campaign stored in an archive).
+CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& file,
+                              const std::optional<std::string>& given_scene_text) {
+  CampaignDef c;
+  c.file = file;
+  const Reporter report{file.string()};
+  c.text = std::move(text);
+  const toml::table root = detail::ParseToml(c.text, report.file);
+
+  for (const auto& [key, node] : detail::InFileOrder(root)) {
+    if (std::find(kSections.begin(), kSections.end(), key->str()) == kSections.end()) {
+      std::string reason = fmt::format("unknown section [{}]", key->str());
+      if (auto near = detail::Nearest(key->str(), kSections)) reason += fmt::format(", did you mean [{}]?", *near);
+      report.Fail(detail::LineOf(*key), std::string(key->str()),
+                  reason + " (sections: [campaign], [set], [axes], [[override]])");
+    }
+  }
+  const toml::table* campaign = SectionTable(root, "campaign", report);
+  if (campaign == nullptr) report.Fail(0, "campaign", "missing [campaign] section");
+  ParseCampaignSection(*campaign, detail::LineOf(*campaign), c, report);
+
+  std::optional<std::string> scene_text = given_scene_text ? given_scene_text : detail::ReadWholeFile(c.scene_file);
+  if (!scene_text) {
+    report.Fail(detail::LineOf(*campaign->get("scene")), "campaign.scene",
+                fmt::format("cannot open scene file '{}'{}", c.scene_file.string(),
+                            std::filesystem::path(campaign->get("scene")->value_or(std::string())).is_relative()
+                                ? " (relative to the campaign file's directory)"
+                                : ""));
+  }
+  c.scene_text = std::move(*scene_text);
+  SceneDocument base = SceneDocument::FromText(c.scene_text, c.scene_file.string());
+
+  if (const toml::table* set = SectionTable(root, "set", report)) ParseSet(*set, base, c, report);
+  (void)base.Build();  // gross errors of the base scene are caught here, once
+  if (const toml::table* axes = SectionTable(root, "axes", report)) ParseAxes(*axes, base, c, report);
+  if (const toml::node* overrides = root.get("override")) ParseOverrides(*overrides, base, c, report);
+  return c;
+}
+
+}  // namespace
+
+CampaignDef LoadCampaign(const std::filesystem::path& file) {
+  std::optional<std::string> text = detail::ReadWholeFile(file);
+  if (!text) throw InputError(file.string(), 0, "", "cannot open campaign file");
+  return ParseCampaignText(std::move(*text), file, std::nullopt);
+}
+
+CampaignDef ParseCampaign(std::string_view text, std::string_view source_name, std::string_view scene_text) {
+  return ParseCampaignText(std::string(text), std::filesystem::path(source_name), std::string(scene_text));
+}
+
+}  // namespace vibrobed::scene

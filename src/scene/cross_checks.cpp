@@ -1,0 +1,72 @@
+#include "cross_checks.hpp"
+
+#include <fmt/format.h>
+
+#include "vibrobed/core/scene_checks.hpp"
+
+namespace vibrobed::scene::detail {
+namespace {
+
+double GrainRadius(const SceneDef& def) {
+  return def.grains.shape == GrainShape::kDisc ? def.grains.disc_radius : def.grains.centre_radius;
+}
+
+std::optional<KeyProblem> CheckLists(const SceneDef& def, const ListedNames& listed) {
+  if (listed.tube_effect && !def.tube.enabled) {
+    return KeyProblem{"scene.effects", "effect \"tube\" is listed but the scene has no [tube] section"};
+  }
+  if (listed.snapshots_measurement && def.measure.snapshot_every == 0 && def.measure.snapshot_phases.empty()) {
+    return KeyProblem{"scene.measurements",
+                      "measurement \"snapshots\" needs [measure] snapshot_every > 0 or snapshot_phases"};
+  }
+  return std::nullopt;
+}
+
+std::optional<KeyProblem> CheckRun(const SceneDef& def) {
+  if (def.run.transient_periods >= def.run.periods) {
+    return KeyProblem{"run.transient_periods",
+                      fmt::format("transient_periods ({}) must be less than run.periods ({})",
+                                  def.run.transient_periods, def.run.periods)};
+  }
+  const double dt = ActualDt(def);
+  const double limit = StableDtLimit(def);
+  const double allowed = def.run.max_dt_fraction * limit;
+  if (dt > allowed) {
+    const std::string what = fmt::format("time step too large: actual dt {:.6g} (from target {:.6g})", dt, def.run.dt);
+    if (def.run.max_dt_fraction == 1.0) {
+      return KeyProblem{"run.dt", fmt::format("{} exceeds the stability limit 2/omega_max = {:.6g}", what, limit)};
+    }
+    return KeyProblem{"run.dt", fmt::format("{} exceeds run.max_dt_fraction {:.6g} x the stability limit "
+                                            "2/omega_max {:.6g} = {:.6g}",
+                                            what, def.run.max_dt_fraction, limit, allowed)};
+  }
+  return std::nullopt;
+}
+
+std::optional<KeyProblem> CheckTube(const SceneDef& def) {
+  if (!def.tube.enabled) return std::nullopt;
+  const double outer = def.tube.dc + 2.0 * def.vessel.wall_radius;
+  if (outer >= def.vessel.width) {
+    return KeyProblem{"tube.dc", fmt::format("Dc wider than the vessel: tube.dc + 2 vessel.wall_radius = {:.6g} "
+                                             ">= vessel.width = {:.6g}",
+                                             outer, def.vessel.width)};
+  }
+  const double top = def.tube.hs + def.tube.hc;
+  const double bed = ExpectedTopGrainHeight(def) + 2.0 * GrainRadius(def);
+  if (top <= bed) {
+    return KeyProblem{"tube.hc", fmt::format("tube top below the bed: tube.hs + tube.hc = {:.6g} <= expected top "
+                                             "grain height + 2 grain radii = {:.6g}",
+                                             top, bed)};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<KeyProblem> FindCrossFieldProblem(const SceneDef& def, const ListedNames& listed) {
+  if (auto problem = CheckLists(def, listed)) return problem;
+  if (auto problem = CheckTube(def)) return problem;
+  return CheckRun(def);
+}
+
+}  // namespace vibrobed::scene::detail

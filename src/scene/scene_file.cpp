@@ -1,0 +1,160 @@
+// SceneDocument: a parsed scene file plus overrides, validated into a SceneDef.
+#include "vibrobed/scene/scene_file.hpp"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <utility>
+
+#include "cross_checks.hpp"
+#include "scene_keys.hpp"
+#include "toml_util.hpp"
+
+namespace vibrobed::scene {
+
+struct SceneDocument::Impl {
+  std::string source_name;
+  std::string text;
+  toml::table root;
+  std::map<std::string, std::string, std::less<>> origins;  // overridden "section.key" -> origin
+
+  // Throw for `key`: at the line of `at` (or of the key's value in the file),
+  // or with line 0 and where the value came from when it is an override or a default.
+  [[noreturn]] void Fail(const std::string& key, const std::string& reason, const toml::node* at = nullptr) const {
+    if (auto it = origins.find(key); it != origins.end()) {
+      throw InputError(source_name, 0, key, fmt::format("{} (from {})", reason, it->second));
+    }
+    if (at == nullptr) at = root.at_path(key).node();
+    const int line = at != nullptr ? detail::LineOf(*at) : 0;
+    if (line > 0) throw InputError(source_name, line, key, reason);
+    throw InputError(source_name, 0, key, fmt::format("{} (default value)", reason));
+  }
+
+  bool Lists(std::string_view section, std::string_view key, std::string_view name) const {
+    const toml::array* list = root[section][key].as_array();
+    if (list == nullptr) return false;
+    for (const toml::node& element : *list) {
+      if (const auto* s = element.as_string(); s != nullptr && s->get() == name) return true;
+    }
+    return false;
+  }
+
+  void ApplySection(SceneDef& def, const std::string& section, const toml::table& table) const {
+    for (const auto& [key, value] : detail::InFileOrder(table)) {
+      const std::string dotted = fmt::format("{}.{}", section, key->str());
+      if (!detail::IsKey(section, key->str())) {
+        throw InputError(source_name, detail::LineOf(*key), dotted, detail::UnknownKeyReason(dotted));
+      }
+      try {
+        detail::ApplyValue(def, section, key->str(), *value);
+      } catch (const detail::ValueError& e) {
+        Fail(dotted, e.reason, e.at != nullptr ? e.at : value);
+      }
+    }
+  }
+};
+
+SceneDocument::SceneDocument(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SceneDocument::SceneDocument(const SceneDocument& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+SceneDocument& SceneDocument::operator=(const SceneDocument& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+SceneDocument::SceneDocument(SceneDocument&&) noexcept = default;
+SceneDocument& SceneDocument::operator=(SceneDocument&&) noexcept = default;
+SceneDocument::~SceneDocument() = default;
+
+SceneDocument SceneDocument::FromFile(const std::filesystem::path& file) {
+  std::optional<std::string> text = detail::ReadWholeFile(file);
+  if (!text) throw InputError(file.string(), 0, "", "cannot open scene file");
+  return FromText(*text, file.string());
+}
+
+SceneDocument SceneDocument::FromText(std::string_view text, std::string_view source_name) {
+  auto impl = std::make_unique<Impl>();
+  impl->source_name = std::string(source_name);
+  impl->text = std::string(text);
+  impl->root = detail::ParseToml(impl->text, impl->source_name);
+  return SceneDocument(std::move(impl));
+}
+
+void SceneDocument::Set(std::string_view dotted_key, std::string_view value_text, std::string_view origin) {
+  const std::string key(dotted_key);
+  // A TOML value ("5", "\"gear\"", "[1, 2]"), else the text as a bare string.
+  toml::table parsed;
+  try {
+    parsed = toml::parse(fmt::format("v = {}", value_text), std::string_view(origin));
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+  }
+  if (parsed.size() != 1 || !parsed.contains("v")) {
+    parsed = toml::table{};
+    parsed.insert("v", std::string(value_text));
+  }
+  if (auto problem = detail::CheckValue(key, *parsed.get("v"))) {
+    // `scene.name=2024` means the string "2024": retry a non-string as bare text.
+    toml::table bare;
+    bare.insert("v", std::string(value_text));
+    if (parsed.get("v")->is_string() || detail::CheckValue(key, *bare.get("v"))) {
+      throw InputError(impl_->source_name, 0, key, fmt::format("{} (from {})", problem->reason, origin));
+    }
+    parsed = std::move(bare);
+  }
+  const toml::node& value = *parsed.get("v");
+  const std::size_t dot = key.find('.');
+  const std::string section = key.substr(0, dot);
+  toml::node* existing = impl_->root.get(section);
+  if (existing != nullptr && !existing->is_table()) {
+    throw InputError(impl_->source_name, 0, key,
+                     fmt::format("cannot override: '{}' in the file is not a section (from {})", section, origin));
+  }
+  if (existing == nullptr) existing = impl_->root.insert(section, toml::table{}).first->second.as_table();
+  existing->as_table()->insert_or_assign(key.substr(dot + 1), value);
+  impl_->origins.insert_or_assign(key, std::string(origin));
+}
+
+SceneDef SceneDocument::Build() const {
+  SceneDef def;
+  for (const auto& [key, node] : detail::InFileOrder(impl_->root)) {
+    const std::string section(key->str());
+    if (!detail::IsSection(section)) {
+      throw InputError(impl_->source_name, detail::LineOf(*key), section, detail::UnknownSectionReason(section));
+    }
+    const toml::table* table = node->as_table();
+    if (table == nullptr) {
+      throw InputError(impl_->source_name, detail::LineOf(*key), section,
+                       fmt::format("[{}] must be a section (a table), got {}", section, detail::TypeName(*node)));
+    }
+    impl_->ApplySection(def, section, *table);
+  }
+  def.tube.enabled = impl_->root.contains("tube");
+  const detail::ListedNames listed{
+      .tube_effect = impl_->Lists("scene", "effects", detail::kTubeEffect),
+      .snapshots_measurement = impl_->Lists("scene", "measurements", detail::kSnapshotsMeasurement),
+  };
+  if (auto problem = detail::FindCrossFieldProblem(def, listed)) impl_->Fail(problem->key, problem->reason);
+  return def;
+}
+
+const std::string& SceneDocument::source_name() const { return impl_->source_name; }
+const std::string& SceneDocument::text() const { return impl_->text; }
+
+SceneDef LoadScene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  SceneDocument doc = SceneDocument::FromFile(file);
+  for (const std::string& item : overrides) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw InputError(file.string(), 0, "",
+                       fmt::format("malformed override '{}', expected section.key=value (from --set)", item));
+    }
+    const auto trim = [](std::string_view s) {
+      const std::size_t begin = s.find_first_not_of(" \t");
+      if (begin == std::string_view::npos) return std::string_view();
+      return s.substr(begin, s.find_last_not_of(" \t") - begin + 1);
+    };
+    doc.Set(trim(std::string_view(item).substr(0, eq)), trim(std::string_view(item).substr(eq + 1)), "--set");
+  }
+  return doc.Build();
+}
+
+}  // namespace vibrobed::scene

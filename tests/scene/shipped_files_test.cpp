@@ -1,0 +1,155 @@
+// Every shipped scene and campaign loads, with the values the brief asks for.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "campaign_cases.hpp"
+#include "scene_test_util.hpp"
+#include "vibrobed/scene/campaign_file.hpp"
+
+namespace vibrobed::scene::testing {
+namespace {
+
+std::vector<std::filesystem::path> TomlFilesIn(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(ShippedScenes, AllLoad) {
+  const auto files = TomlFilesIn(SourceDir() / "campaigns" / "scenes");
+  EXPECT_GE(files.size(), 4U);
+  for (const auto& file : files) {
+    EXPECT_NO_THROW(LoadScene(file, {})) << file;
+  }
+}
+
+TEST(ShippedScenes, Maeno1995IsThePapersCase) {
+  const SceneDef d = LoadScene(ShippedScene("maeno1995.toml"), {});
+  EXPECT_EQ(d.name, "maeno1995");
+  EXPECT_EQ(d.grains.count, 200);
+  EXPECT_EQ(d.grains.shape, GrainShape::kPoeschel);
+  EXPECT_EQ(d.vessel.width, 90.0);
+  EXPECT_EQ(d.vessel.height, 135.0);
+  EXPECT_EQ(d.drive.gamma, 5.0);
+  EXPECT_EQ(d.drive.omega, 3.0);
+  EXPECT_TRUE(d.tube.enabled);
+  EXPECT_EQ(d.tube.dc, 30.0);
+  EXPECT_EQ(d.tube.hs, 45.0);
+  EXPECT_EQ(d.tube.hc, 105.0);
+  EXPECT_TRUE(d.drive.enabled && d.plate.enabled && d.containment.enabled && d.gravity.enabled &&
+              d.internal_damping);
+  EXPECT_TRUE(d.measure.delta_z && d.measure.flow && d.measure.monitors);
+  EXPECT_FALSE(d.measure.energy);
+  EXPECT_EQ(d.run.periods, 40.0);
+  EXPECT_EQ(d.run.transient_periods, 5);
+  EXPECT_EQ(d.run.dt, 1e-3);
+  EXPECT_EQ(d.run.integrator, Integrator::kVerlet);
+}
+
+TEST(ShippedScenes, NoTubeIsTheSameWithoutTube) {
+  SceneDef with = LoadScene(ShippedScene("maeno1995.toml"), {});
+  const SceneDef without = LoadScene(ShippedScene("maeno1995_notube.toml"), {});
+  EXPECT_FALSE(without.tube.enabled);
+  with.tube.enabled = false;
+  with.name = without.name;
+  ExpectSameDef(with, without);
+}
+
+TEST(ShippedScenes, SettleDoesNotVibrate) {
+  const SceneDef d = LoadScene(ShippedScene("settle.toml"), {});
+  EXPECT_FALSE(d.drive.enabled);
+  EXPECT_TRUE(d.plate.enabled && d.containment.enabled && d.gravity.enabled && d.internal_damping);
+  EXPECT_EQ(d.run.periods, 5.0);
+  EXPECT_TRUE(d.measure.monitors && d.measure.energy);
+  EXPECT_FALSE(d.measure.delta_z || d.measure.flow);
+}
+
+TEST(ShippedScenes, DiscsIsTheLammpsComparison) {
+  const SceneDef d = LoadScene(ShippedScene("discs.toml"), {});
+  EXPECT_EQ(d.grains.count, 1000);
+  EXPECT_EQ(d.grains.shape, GrainShape::kDisc);
+  EXPECT_EQ(d.grains.disc_radius, 3.0);
+  EXPECT_EQ(d.grains.sub_mass, 1.0);
+  EXPECT_EQ(d.contact.k, 600.0);
+  EXPECT_EQ(d.contact.gamma, 2.0);
+  EXPECT_EQ(d.vessel.walls, WallKind::kFlat);
+  EXPECT_EQ(d.vessel.width, 180.0);
+  EXPECT_EQ(d.vessel.height, 400.0);
+  EXPECT_EQ(d.drive.gamma, 5.0);
+  EXPECT_EQ(d.drive.omega, 3.0);
+  EXPECT_EQ(d.drive.ramp_periods, 0.0);
+  EXPECT_TRUE(d.drive.enabled && d.gravity.enabled);
+  EXPECT_FALSE(d.plate.enabled || d.containment.enabled || d.tube.enabled);
+  EXPECT_EQ(d.gravity.g, 9.8);
+  EXPECT_EQ(d.run.dt, 0.002);
+  EXPECT_EQ(d.run.periods, 30.0);
+  EXPECT_EQ(d.run.transient_periods, 10);
+  EXPECT_EQ(d.init.lattice_rows, 40);
+  EXPECT_EQ(d.init.drag_time, 0.0);
+  EXPECT_EQ(d.init.free_settle_time, 0.0);
+  EXPECT_FALSE(d.measure.delta_z || d.measure.flow || d.measure.monitors || d.measure.energy);
+}
+
+TEST(ShippedScenes, DiscsScaleWithN) {
+  const SceneDef d = LoadScene(ShippedScene("discs.toml"), {"grains.count=4000", "vessel.width=720"});
+  EXPECT_EQ(d.grains.count, 4000);
+  EXPECT_EQ(d.vessel.width, 720.0);
+}
+
+TEST(ShippedCampaigns, Maeno1995IsThePapersGrid) {
+  const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "maeno1995.toml");
+  EXPECT_EQ(c.name, "maeno1995");
+  EXPECT_EQ(c.replicas, 8);
+  EXPECT_EQ(c.output, "maeno1995.h5");
+  ASSERT_EQ(c.axes.size(), 3U);
+  EXPECT_EQ(c.axes[0].key, "drive.gamma");
+  EXPECT_EQ(c.axes[1].key, "drive.omega");
+  EXPECT_EQ(c.axes[2].key, "tube.dc");
+  const std::vector<double> dc = {30.0, 24.0, 18.0};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(c.axes[0].values[i].number, 5.0 + static_cast<double>(i));
+    EXPECT_EQ(c.axes[1].values[i].number, 3.0 + static_cast<double>(i));
+    EXPECT_EQ(c.axes[2].values[i].number, dc[i]);
+  }
+  EXPECT_EQ(c.scene_file.filename(), "maeno1995.toml");
+  EXPECT_TRUE(std::filesystem::exists(c.scene_file));
+  EXPECT_FALSE(c.text.empty());
+  EXPECT_FALSE(c.scene_text.empty());
+}
+
+TEST(ShippedCampaigns, QuickIsSmall) {
+  const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "quick.toml");
+  EXPECT_EQ(c.name, "quick");
+  EXPECT_EQ(c.replicas, 2);
+  EXPECT_EQ(c.seed, 20260101U);
+  EXPECT_EQ(c.output, "quick.h5");
+  ASSERT_EQ(c.axes.size(), 2U);
+  EXPECT_EQ(c.axes[0].key, "drive.gamma");
+  EXPECT_EQ(c.axes[1].key, "tube.dc");
+  ASSERT_EQ(c.set.size(), 4U);
+  EXPECT_EQ(c.set[0].first, "run.periods");  // file order
+  const SceneDef first = BuildCase(c, {0, 0});
+  EXPECT_EQ(first.run.periods, 8.0);
+  EXPECT_EQ(first.run.transient_periods, 2);
+  EXPECT_EQ(first.init.drag_time, 10.0);
+  EXPECT_EQ(first.init.free_settle_time, 5.0);
+  EXPECT_EQ(first.grains.count, 200);
+}
+
+TEST(ShippedCampaigns, EveryCaseBuilds) {
+  for (const char* name : {"maeno1995.toml", "quick.toml"}) {
+    const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / name);
+    for (const auto& point : GridPoints(c)) {
+      EXPECT_NO_THROW(BuildCase(c, point)) << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vibrobed::scene::testing
