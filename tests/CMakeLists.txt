@@ -12,3 +12,7 @@ endif()
 # The core must stay free of MPI and HDF5 (style rule 1).
 add_test(NAME core_includes_no_mpi_or_hdf5
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)
+
+# A real single-node Slurm (munge, slurmctld, slurmd) started and stopped by the test itself.
+add_test(NAME slurm_harness COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_harness.sh)
+set_tests_properties(slurm_harness PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)

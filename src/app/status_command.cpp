@@ -39,7 +39,8 @@ int PrintStatus(const std::string& path, bool json) {
     const archive::Archive a = archive::Archive::OpenReadOnly(path);
     const archive::Layout& l = a.layout();
     const archive::CaseSummary s = a.ReadSummary();
-    const std::vector<archive::Aggregate> agg = a.ReadAggregates();
+    // From the case rows, not /aggregates: an interrupted campaign has none yet.
+    const std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
     int counts[4] = {0, 0, 0, 0};
     for (int st : s.status) {
