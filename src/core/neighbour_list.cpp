@@ -11,10 +11,23 @@ constexpr std::size_t kMaxCellsPerItem = 8;
 }  // namespace
 
 void NeighbourList::Build(const ParticleArrays& p, const WallDiscs& walls, const std::vector<double>& wall_z_offset,
-                          const std::vector<bool>& body_active, double wall_radius, double skin) {
+                          const std::vector<bool>& body_selected, double wall_radius, double skin) {
   ++builds_;
-  mobile_.Clear();
-  wall_.Clear();
+  BinAndSearch(p, walls, wall_z_offset, body_selected, wall_radius, skin, true, wall_);
+}
+
+void NeighbourList::BuildSecondWalls(const ParticleArrays& p, const WallDiscs& walls,
+                                     const std::vector<double>& wall_z_offset, const std::vector<bool>& body_selected,
+                                     double wall_radius, double skin) {
+  ++second_builds_;
+  BinAndSearch(p, walls, wall_z_offset, body_selected, wall_radius, skin, false, second_wall_);
+}
+
+void NeighbourList::BinAndSearch(const ParticleArrays& p, const WallDiscs& walls,
+                                 const std::vector<double>& wall_z_offset, const std::vector<bool>& body_selected,
+                                 double wall_radius, double skin, bool mobile_pairs, PairList& wall_out) {
+  if (mobile_pairs) mobile_.Clear();
+  wall_out.Clear();
   const std::size_t n = p.size();
   if (n == 0) return;
 
@@ -22,11 +35,15 @@ void NeighbourList::Build(const ParticleArrays& p, const WallDiscs& walls, const
   for (double r : p.radius) max_r = std::max(max_r, r);
   double cell = std::max(2.0 * max_r, max_r + wall_radius) + skin;
 
-  // Items: mobile sub-particles first, then active wall discs.
-  std::vector<double> ix(p.x), iz(p.z);
-  std::vector<std::int32_t> wall_index;
+  // Items: mobile sub-particles first, then the selected wall discs.
+  std::vector<double>& ix = item_x_;
+  std::vector<double>& iz = item_z_;
+  std::vector<std::int32_t>& wall_index = wall_index_;
+  ix.assign(p.x.begin(), p.x.end());
+  iz.assign(p.z.begin(), p.z.end());
+  wall_index.clear();
   for (std::size_t w = 0; w < walls.size(); ++w) {
-    if (!body_active[walls.body[w]]) continue;
+    if (!body_selected[walls.body[w]]) continue;
     ix.push_back(walls.x[w]);
     iz.push_back(walls.z[w] + wall_z_offset[walls.body[w]]);
     wall_index.push_back(static_cast<std::int32_t>(w));
@@ -87,7 +104,7 @@ void NeighbourList::Build(const ParticleArrays& p, const WallDiscs& walls, const
           const double ddx = ix[k] - ix[i], ddz = iz[k] - iz[i];
           const double d2 = ddx * ddx + ddz * ddz;
           if (k < n) {
-            if (k <= i || p.grain[k] == p.grain[i]) continue;
+            if (!mobile_pairs || k <= i || p.grain[k] == p.grain[i]) continue;
             const double cut = p.radius[i] + p.radius[k] + skin;
             if (d2 < cut * cut) {
               mobile_.i.push_back(static_cast<std::int32_t>(i));
@@ -96,8 +113,8 @@ void NeighbourList::Build(const ParticleArrays& p, const WallDiscs& walls, const
           } else {
             const double cut = p.radius[i] + wall_radius + skin;
             if (d2 < cut * cut) {
-              wall_.i.push_back(static_cast<std::int32_t>(i));
-              wall_.j.push_back(wall_index[k - n]);
+              wall_out.i.push_back(static_cast<std::int32_t>(i));
+              wall_out.j.push_back(wall_index[k - n]);
             }
           }
         }
@@ -112,6 +129,7 @@ void NeighbourList::BuildBruteForce(const ParticleArrays& p, const WallDiscs& wa
   ++builds_;
   mobile_.Clear();
   wall_.Clear();
+  second_wall_.Clear();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {

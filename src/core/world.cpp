@@ -170,7 +170,12 @@ void World::Step() {
   UpdateBodies();
   timer.Lap(Phase::kIntegrate);
 
-  if (rebuild_needed_ || NeedRebuild()) RebuildNeighbours();
+  const Rebuild rebuild = rebuild_needed_ ? Rebuild::kAll : NeedRebuild();
+  if (rebuild == Rebuild::kAll) {
+    RebuildNeighbours();
+  } else if (rebuild == Rebuild::kLabWalls) {
+    RebuildLabWalls();
+  }
   timer.Lap(Phase::kNeighbours);
 
   ComputeForces(timer);
@@ -270,36 +275,58 @@ void World::GearCorrect() {
   if (scene_.measure.energy) energy_.kinetic = KineticEnergy();
 }
 
-bool World::NeedRebuild() const {
-  if (scene_.neighbour.method == NeighbourMethod::kBruteForce) return true;
+World::Rebuild World::NeedRebuild() const {
+  if (scene_.neighbour.method == NeighbourMethod::kBruteForce) return Rebuild::kAll;
   const double half_skin2 = 0.25 * scene_.neighbour.skin * scene_.neighbour.skin;
   const double dv = body_z_[kVesselBody] - vessel_z_at_build_;
-  // Pair distances are frame-independent, so mobile pairs and vessel walls use
-  // displacements in the vessel frame; the lab-fixed tube needs lab ones.
-  const bool lab_too = body_active_[kTubeBody];
+  // Pair distances do not depend on the frame, so mobile pairs and the
+  // vessel's walls use displacements in the vessel frame; the lab-fixed tube
+  // has its own list and a lab-frame criterion, so the vessel's motion does
+  // not force full rebuilds.
+  const bool lab_walls = body_active_[kTubeBody];
   const std::size_t n = p_.size();
   double max_vessel = 0.0, max_lab = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = p_.x[i] - x_at_build_[i];
-    const double dz = p_.z[i] - z_at_build_[i];
-    max_vessel = std::max(max_vessel, dx * dx + (dz - dv) * (dz - dv));
-    max_lab = std::max(max_lab, dx * dx + dz * dz);
+    const double dz = p_.z[i] - z_at_build_[i] - dv;
+    max_vessel = std::max(max_vessel, dx * dx + dz * dz);
   }
-  return max_vessel > half_skin2 || (lab_too && max_lab > half_skin2);
+  if (max_vessel > half_skin2) return Rebuild::kAll;
+  if (lab_walls) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = p_.x[i] - x_at_lab_build_[i];
+      const double dz = p_.z[i] - z_at_lab_build_[i];
+      max_lab = std::max(max_lab, dx * dx + dz * dz);
+    }
+    if (max_lab > half_skin2) return Rebuild::kLabWalls;
+  }
+  return Rebuild::kNone;
 }
 
 void World::RebuildNeighbours() {
   std::vector<double> offsets(body_z_.begin(), body_z_.end());
-  std::vector<bool> active(body_active_.begin(), body_active_.end());
   if (scene_.neighbour.method == NeighbourMethod::kBruteForce) {
+    std::vector<bool> active(body_active_.begin(), body_active_.end());
     neighbours_.BuildBruteForce(p_, walls_, offsets, active, scene_.vessel.wall_radius, scene_.neighbour.skin);
   } else {
-    neighbours_.Build(p_, walls_, offsets, active, scene_.vessel.wall_radius, scene_.neighbour.skin);
+    std::vector<bool> moving(kBodyCount);
+    for (int b = 0; b < kBodyCount; ++b) moving[b] = body_active_[b] && body_moves_[b];
+    neighbours_.Build(p_, walls_, offsets, moving, scene_.vessel.wall_radius, scene_.neighbour.skin);
+    RebuildLabWalls();
   }
   x_at_build_ = p_.x;
   z_at_build_ = p_.z;
   vessel_z_at_build_ = body_z_[kVesselBody];
   rebuild_needed_ = false;
+}
+
+void World::RebuildLabWalls() {
+  std::vector<double> offsets(body_z_.begin(), body_z_.end());
+  std::vector<bool> fixed(kBodyCount);
+  for (int b = 0; b < kBodyCount; ++b) fixed[b] = body_active_[b] && !body_moves_[b];
+  neighbours_.BuildSecondWalls(p_, walls_, offsets, fixed, scene_.vessel.wall_radius, scene_.neighbour.skin);
+  x_at_lab_build_ = p_.x;
+  z_at_lab_build_ = p_.z;
 }
 
 void World::ComputeForces(PhaseTimer& timer) {
@@ -314,6 +341,45 @@ void World::ComputeForces(PhaseTimer& timer) {
   } else {
     ComputeForcesImpl<false, false>(timer);
   }
+}
+
+template <bool kEnergy, bool kMonitor>
+void World::WallContacts(const PairList& wall_pairs, double& elastic, double& lost, double& gained, double& wall_fz) {
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vsx.data();
+  const double* __restrict vz = p_.vsz.data();
+  const double* __restrict radius = p_.radius.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
+  const double wall_r = scene_.vessel.wall_radius;
+  for (std::size_t q = 0; q < wall_pairs.size(); ++q) {
+    const int i = wall_pairs.i[q], w = wall_pairs.j[q];
+    const int body = walls_.body[w];
+    const double wvz = body_vz_[body];
+    const double dx = walls_.x[w] - x[i], dz = walls_.z[w] + body_z_[body] - z[i];
+    const double rest = radius[i] + wall_r;
+    const double d2 = dx * dx + dz * dz;
+    if (d2 >= rest * rest || d2 < kMinDistance2) continue;
+    const double d = std::sqrt(d2);
+    const double nx = dx / d, nz = dz / d;
+    const double stretch = d - rest;
+    const double vn = (0.0 - vx[i]) * nx + (wvz - vz[i]) * nz;
+    const double f = contact_law_.Evaluate(stretch, vn);
+    fx[i] += f * nx;
+    fz[i] += f * nz;
+    wall_fz += f * nz;
+    if constexpr (kEnergy) {
+      elastic += contact_law_.Energy(stretch);
+      lost += (f - contact_law_.k * stretch) * vn;
+      gained += f * nz * wvz;
+    }
+    if constexpr (kMonitor) {
+      double& m = monitors_.max_overlap[ClassOfWallPair(p_.kind[i])];
+      m = std::max(m, -stretch);
+    }
+  }
+
 }
 
 template <bool kEnergy, bool kMonitor>
@@ -384,34 +450,8 @@ void World::ComputeForcesImpl(PhaseTimer& timer) {
   timer.Lap(Phase::kPairs);
 
   // Grain-wall contacts: the same law, with the wall disc's prescribed velocity.
-  const PairList& wall_pairs = neighbours_.wall();
-  const double wall_r = scene_.vessel.wall_radius;
-  for (std::size_t q = 0; q < wall_pairs.size(); ++q) {
-    const int i = wall_pairs.i[q], w = wall_pairs.j[q];
-    const int body = walls_.body[w];
-    const double wvz = body_vz_[body];
-    const double dx = walls_.x[w] - x[i], dz = walls_.z[w] + body_z_[body] - z[i];
-    const double rest = radius[i] + wall_r;
-    const double d2 = dx * dx + dz * dz;
-    if (d2 >= rest * rest || d2 < kMinDistance2) continue;
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, nz = dz / d;
-    const double stretch = d - rest;
-    const double vn = (0.0 - vx[i]) * nx + (wvz - vz[i]) * nz;
-    const double f = contact_law_.Evaluate(stretch, vn);
-    fx[i] += f * nx;
-    fz[i] += f * nz;
-    wall_fz += f * nz;
-    if constexpr (kEnergy) {
-      elastic += contact_law_.Energy(stretch);
-      lost += (f - contact_law_.k * stretch) * vn;
-      gained += f * nz * wvz;
-    }
-    if constexpr (kMonitor) {
-      double& m = monitors_.max_overlap[ClassOfWallPair(p_.kind[i])];
-      m = std::max(m, -stretch);
-    }
-  }
+  WallContacts<kEnergy, kMonitor>(neighbours_.wall(), elastic, lost, gained, wall_fz);
+  WallContacts<kEnergy, kMonitor>(neighbours_.second_wall(), elastic, lost, gained, wall_fz);
 
   const double vessel_z = body_z_[kVesselBody];
   const double vessel_vz = body_vz_[kVesselBody];

@@ -18,6 +18,7 @@ inline SceneDef Maeno1995(double gamma = 5.0, double omega = 3.0, double dc = 30
   s.measure.delta_z = true;
   s.measure.flow = true;
   s.measure.monitors = true;
+  s.run.torn_strain = 0.9;  // documented deviation in maeno1995.toml
   return s;
 }
 

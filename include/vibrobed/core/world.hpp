@@ -105,8 +105,12 @@ class World {
   void BuildWalls();
   void BuildBonds();
   void UpdateBodies();
-  bool NeedRebuild() const;
+  enum class Rebuild { kNone, kLabWalls, kAll };
+  Rebuild NeedRebuild() const;
   void RebuildNeighbours();
+  void RebuildLabWalls();
+  template <bool kEnergy, bool kMonitor>
+  void WallContacts(const PairList& pairs, double& elastic, double& lost, double& gained, double& wall_fz);
   void ComputeForces(PhaseTimer& timer);
   template <bool kEnergy, bool kMonitor>
   void ComputeForcesImpl(PhaseTimer& timer);
@@ -138,7 +142,10 @@ class World {
   SpringDashpot contact_law_;
 
   NeighbourList neighbours_;
+  // Positions at the last full build (vessel frame criterion) and at the last
+  // build of the lab-fixed walls' list (lab frame criterion).
   std::vector<double> x_at_build_, z_at_build_;
+  std::vector<double> x_at_lab_build_, z_at_lab_build_;
   double vessel_z_at_build_ = 0.0;
   bool rebuild_needed_ = true;
 
