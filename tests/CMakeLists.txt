@@ -16,3 +16,11 @@ add_test(NAME core_includes_no_mpi_or_hdf5
 # A real single-node Slurm (munge, slurmctld, slurmd) started and stopped by the test itself.
 add_test(NAME slurm_harness COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_harness.sh)
 set_tests_properties(slurm_harness PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Long physics checks: ctest -L long (about 2 minutes on 2 cores each).
+if(NOT VIBROBED_CORE_ONLY)
+  add_test(NAME long.physics_regression
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/physics/regression.py $<TARGET_FILE:vibrobed>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/physics-regression)
+  set_tests_properties(long.physics_regression PROPERTIES LABELS "long" TIMEOUT 1800 RUN_SERIAL TRUE)
+endif()
