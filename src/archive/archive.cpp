@@ -129,7 +129,7 @@ std::vector<std::string> SplitLines(const std::string& s) {
   return items;
 }
 
-void CreateFixedString(hid_t file, const char* name, const std::string& text) {
+void CreateFixedString(hid_t file, const char* name, const std::string& text, const char* description) {
   H5Handle type = StringType(std::max<std::size_t>(1, text.size() + 1));
   H5Handle space{Check(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose};
   H5Handle dcpl = Plist(H5P_DATASET_CREATE);
@@ -137,6 +137,9 @@ void CreateFixedString(hid_t file, const char* name, const std::string& text) {
   H5Handle ds{Check(H5Dcreate2(file, name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                     std::string("create ") + name),
               H5Dclose};
+  // Like every dataset of the schema table, the provenance texts describe themselves.
+  WriteStringAttribute(ds.get(), "units", "text");
+  WriteStringAttribute(ds.get(), "description", description);
 }
 
 std::string FixedString(const std::string& s, std::size_t size) {
@@ -230,8 +233,9 @@ Archive Archive::Create(const std::string& path, MPI_Comm comm, const Layout& la
     WriteStringAttribute(ds.get(), "units", c.units);
     WriteStringAttribute(ds.get(), "description", c.description);
   }
-  CreateFixedString(file, "provenance/campaign_text", provenance.campaign_text);
-  CreateFixedString(file, "provenance/scene_text", provenance.scene_text);
+  CreateFixedString(file, "provenance/campaign_text", provenance.campaign_text,
+                    "the campaign file as it was read (resume and rerun plan from it)");
+  CreateFixedString(file, "provenance/scene_text", provenance.scene_text, "the campaign's base scene file as it was read");
   {
     H5Handle g{Check(H5Gopen2(file, "provenance", H5P_DEFAULT), "open provenance"), H5Gclose};
     WriteStringAttribute(g.get(), "git_commit", provenance.git_commit);
@@ -531,6 +535,7 @@ void Archive::WriteAttempt(std::int64_t slot, const AttemptRecord& at) {
   WriteRowSlab(Dataset("attempts/start_time"), H5T_NATIVE_DOUBLE, dxpl, slot, &at.start_time, 1, "attempts/start_time");
   WriteRowSlab(Dataset("attempts/end_time"), H5T_NATIVE_DOUBLE, dxpl, slot, &at.end_time, 1, "attempts/end_time");
   WriteRowSlab(Dataset("attempts/wall_s"), H5T_NATIVE_DOUBLE, dxpl, slot, &at.wall_s, 1, "attempts/wall_s");
+  WriteRowSlab(Dataset("attempts/write_s"), H5T_NATIVE_DOUBLE, dxpl, slot, &at.write_s, 1, "attempts/write_s");
   WriteRowSlab(Dataset("attempts/case_id"), H5T_NATIVE_INT64, dxpl, slot, &at.case_id, 1, "attempts/case_id");
 }
 
@@ -557,6 +562,10 @@ void Archive::WriteRun(std::int64_t slot, const RunRecord& run) {
   const std::int32_t ranks = run.ranks, code = run.exit_code;
   WriteRowSlab(Dataset("runs/ranks"), H5T_NATIVE_INT32, dxpl, slot, &ranks, 1, "runs/ranks");
   WriteRowSlab(Dataset("runs/exit_code"), H5T_NATIVE_INT32, dxpl, slot, &code, 1, "runs/exit_code");
+  WriteRowSlab(Dataset("runs/setup_s"), H5T_NATIVE_DOUBLE, dxpl, slot, &run.setup_s, 1, "runs/setup_s");
+  WriteRowSlab(Dataset("runs/finalise_s"), H5T_NATIVE_DOUBLE, dxpl, slot, &run.finalise_s, 1, "runs/finalise_s");
+  WriteRowSlab(Dataset("runs/scheduler_busy_s"), H5T_NATIVE_DOUBLE, dxpl, slot, &run.scheduler_busy_s, 1,
+               "runs/scheduler_busy_s");
 }
 
 void Archive::WriteAggregates(const std::vector<Aggregate>& aggregates) {

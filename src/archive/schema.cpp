@@ -91,6 +91,7 @@ const std::vector<Column>& Columns() {
       {"attempts/start_time", T::kF64, S::kAttempts, "s since epoch", "start"},
       {"attempts/end_time", T::kF64, S::kAttempts, "s since epoch", "end"},
       {"attempts/wall_s", T::kF64, S::kAttempts, "s", "wall time"},
+      {"attempts/write_s", T::kF64, S::kAttempts, "s", "time spent writing this attempt's rows to the archive"},
       {"runs/kind", T::kKind, S::kRuns, "text", "sweep, resume, rerun or run"},
       {"runs/command", T::kCommand, S::kRuns, "text", "command line"},
       {"runs/start_time", T::kF64, S::kRuns, "s since epoch", "start of the invocation"},
@@ -98,6 +99,9 @@ const std::vector<Column>& Columns() {
       {"runs/ranks", T::kI32, S::kRuns, "1", "MPI ranks"},
       {"runs/git_commit", T::kHost, S::kRuns, "text", "git commit of the binary"},
       {"runs/exit_code", T::kI32, S::kRuns, "1", "exit code, -1 while running or if killed"},
+      {"runs/setup_s", T::kF64, S::kRuns, "s", "parsing, planning and creating or opening the archive"},
+      {"runs/finalise_s", T::kF64, S::kRuns, "s", "final flush, aggregates and close"},
+      {"runs/scheduler_busy_s", T::kF64, S::kRuns, "s", "master time spent dispatching and receiving (without sleeps)"},
   };
   return columns;
 }

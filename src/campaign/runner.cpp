@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/statvfs.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <boost/mpi/collectives.hpp>
@@ -43,6 +44,13 @@ constexpr int kAttemptSuperseded = 4;
 using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// CPU time of the calling thread: the master's own cost, whatever the machine's load.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::string FormatDuration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
@@ -222,6 +230,8 @@ class Execution {
         std::fprintf(stderr, "vibrobed: stop signal %d: no new cases; %zu running get %.0f s to finish\n",
                      StopSignalNumber(), active.size(), options_.grace_s);
       }
+      const double dispatch_start = ThreadCpuSeconds();
+      const std::size_t dispatched_before = next;
       while (!stopping && !idle.empty() && next < todo.size()) {
         const int worker = idle.back();
         idle.pop_back();
@@ -230,14 +240,17 @@ class Execution {
         active[worker] = todo[next];
         ++next;
       }
+      if (next != dispatched_before) busy_s_ += ThreadCpuSeconds() - dispatch_start;
       running_ = active.size();
       if (active.empty() && (stopping || next >= todo.size())) break;
+      const double probe_start = ThreadCpuSeconds();
       if (auto st = comm_.iprobe(mpi::any_source, kTagDone)) {
         std::int64_t msg[2];
         comm_.recv(st->source(), kTagDone, msg, 2);
         active.erase(st->source());
         idle.push_back(st->source());
         Count(msg[0], static_cast<CaseStatus>(msg[1]));
+        busy_s_ += ThreadCpuSeconds() - probe_start;
         continue;
       }
       if (Since(last_report) >= options_.progress_interval_s) {
@@ -248,6 +261,8 @@ class Execution {
     }
     for (int r = 1; r < comm_.size(); ++r) comm_.send(r, kTagExit);
     Report(true);
+    std::fprintf(stderr, "vibrobed: master CPU %.3f s in total (polling included), %.4f s handling cases (%.1f us per case)\n",
+                 ThreadCpuSeconds(), busy_s_, total_ ? 1e6 * busy_s_ / static_cast<double>(total_) : 0.0);
   }
 
   void RunWorker() {
@@ -276,10 +291,12 @@ class Execution {
   // Runs one case and commits it: rows, then the attempt's outcome, then the status.
   CaseStatus RunOne(std::int64_t case_id, std::int64_t attempt_row, bool worker) {
     const double start = UnixTime();
+    auto write_start = Clock::now();
     archive_.WriteRunning(case_id, comm_.rank(), host_, start);
     archive::AttemptRecord attempt{case_id, static_cast<int>(run_row_), static_cast<int>(CaseStatus::kRunning), "",
-                                   comm_.rank(), host_, start, std::nan(""), std::nan("")};
+                                   comm_.rank(), host_, start, std::nan(""), std::nan(""), 0.0};
     archive_.WriteAttempt(attempt_row, attempt);
+    double write_s = Since(write_start);
 
     std::optional<Clock::time_point> deadline;
     CaseHooks hooks;
@@ -313,12 +330,15 @@ class Execution {
       result.reason = e.what();
     }
     const double end = UnixTime();
+    write_start = Clock::now();
     archive_.WriteResult(case_id, result, comm_.rank(), host_, start, end);
+    write_s += Since(write_start);
     const int outcome = result.status == CaseStatus::kPending ? kAttemptInterrupted : static_cast<int>(result.status);
     attempt.outcome = outcome;
     attempt.reason = result.reason;
     attempt.end_time = end;
     attempt.wall_s = end - start;
+    attempt.write_s = write_s;  // the last two small writes are not counted
     archive_.WriteAttempt(attempt_row, attempt);
     archive_.WriteStatus(case_id, result.status, result.reason);
     return result.status;
@@ -349,6 +369,7 @@ class Execution {
   }
 
   int Finalise() {
+    const auto finalise_start = Clock::now();
     comm_.barrier();
     archive_.Flush();  // collective: makes every rank's raw writes visible
     comm_.barrier();
@@ -371,6 +392,9 @@ class Execution {
       run.ranks = comm_.size();
       run.git_commit = CurrentBuildInfo(false).git_commit;
       run.exit_code = code;
+      run.setup_s = setup_s_;
+      run.scheduler_busy_s = busy_s_;
+      run.finalise_s = Since(finalise_start);
       archive_.WriteRun(run_row_, run);
     }
     mpi::broadcast(comm_, code, 0);
@@ -386,6 +410,7 @@ class Execution {
  public:
   std::string kind_ = "sweep";
   double run_start_unix_ = UnixTime();
+  double setup_s_ = 0.0;
 
  private:
   const mpi::communicator& comm_;
@@ -400,6 +425,7 @@ class Execution {
   std::size_t total_ = 0, done_ = 0, failed_ = 0, interrupted_ = 0, running_ = 0;
   double remaining_cost_ = 0, finished_cost_ = 0;
   bool stop_message_ = false;
+  double busy_s_ = 0.0;
 };
 
 // Opens an existing archive for resume or rerun: validated read-only on rank 0
@@ -470,12 +496,13 @@ void RepairAttempts(archive::Archive& archive) {
 }
 
 int Execute(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive,
-            const std::vector<std::int64_t>& todo, const std::string& kind, const RunnerOptions& options) {
+            const std::vector<std::int64_t>& todo, const std::string& kind, const RunnerOptions& options,
+            Clock::time_point invoked) {
   const std::int64_t run_row = archive.ReserveRows(static_cast<std::int64_t>(todo.size()) + comm.size() + 8);
   const std::int64_t first_attempt = archive.FirstFreeAttempt();
   if (comm.rank() == 0) {
     archive::RunRecord run{kind, options.command_line, UnixTime(), std::nan(""), comm.size(),
-                           CurrentBuildInfo(false).git_commit, -1};
+                           CurrentBuildInfo(false).git_commit, -1, Since(invoked), std::nan(""), std::nan("")};
     archive.WriteRun(run_row, run);
     std::fprintf(stderr, "vibrobed: %s of '%s': %zu of %lld cases to run on %d rank(s) -> %s\n", kind.c_str(),
                  ctx.def.name.c_str(), todo.size(), static_cast<long long>(ctx.layout.cases), comm.size(),
@@ -483,6 +510,7 @@ int Execute(const mpi::communicator& comm, const CampaignContext& ctx, archive::
   }
   Execution execution(comm, ctx, archive, run_row, first_attempt, options);
   execution.kind_ = kind;
+  execution.setup_s_ = Since(invoked);
   return execution.Run(todo);
 }
 
@@ -506,6 +534,7 @@ int Guarded(const mpi::communicator& comm, F&& body) {
 
 int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options) {
+  const auto invoked = Clock::now();
   return Guarded(comm, [&]() -> int {
     InstallStopSignals();
     const scene::CampaignDef def = scene::LoadCampaign(campaign_file);
@@ -543,11 +572,12 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
     archive::Archive archive = archive::Archive::Open(path, comm);
     std::vector<std::int64_t> todo(static_cast<std::size_t>(ctx.layout.cases));
     std::iota(todo.begin(), todo.end(), 0);
-    return Execute(comm, ctx, archive, todo, "sweep", options);
+    return Execute(comm, ctx, archive, todo, "sweep", options, invoked);
   });
 }
 
 int Resume(const mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options) {
+  const auto invoked = Clock::now();
   return Guarded(comm, [&]() -> int {
     InstallStopSignals();
     ArchiveLock lock;
@@ -566,12 +596,13 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
     comm.barrier();
     if (comm.rank() == 0) RepairAttempts(*archive);
     comm.barrier();
-    return Execute(comm, *ctx, *archive, todo, "resume", options);
+    return Execute(comm, *ctx, *archive, todo, "resume", options, invoked);
   });
 }
 
 int Rerun(const mpi::communicator& comm, const std::string& archive_path, const RerunSelection& selection,
           const RunnerOptions& options) {
+  const auto invoked = Clock::now();
   return Guarded(comm, [&]() -> int {
     InstallStopSignals();
     ArchiveLock lock;
@@ -638,7 +669,7 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       RepairAttempts(*archive);
     }
     comm.barrier();
-    return Execute(comm, *ctx, *archive, todo, "rerun", options);
+    return Execute(comm, *ctx, *archive, todo, "rerun", options, invoked);
   });
 }
 

@@ -64,6 +64,7 @@ struct AttemptRecord {
   int worker_rank = 0;
   std::string host;
   double start_time = 0, end_time = 0, wall_s = 0;
+  double write_s = 0;          // archive writes of this attempt
 };
 
 struct RunRecord {
@@ -73,6 +74,7 @@ struct RunRecord {
   int ranks = 1;
   std::string git_commit;
   int exit_code = -1;          // -1 while running
+  double setup_s = 0, finalise_s = 0, scheduler_busy_s = 0;
 };
 
 // One row of the aggregates per grid point.
