@@ -5,7 +5,7 @@ file(GLOB _scene_tests ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
 if(_scene_tests)
   add_subdirectory(scene)
 endif()
-if(NOT VIBROBED_CORE_ONLY)
+if(NOT VIBROBED_CORE_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)
 endif()
 
