@@ -14,7 +14,7 @@ tools/build.sh
 echo "== build (sanitizers: core and scene tests)" >&2
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVIBROBED_SANITIZE=ON \
       -DVIBROBED_CORE_ONLY=ON >/dev/null
-cmake --build build-asan -j"$jobs" --target core_tests scene_tests
+cmake --build build-asan -j"$jobs" --target core_tests scene_tests fuzz_corpus_tests
 
 echo "== tests" >&2
 status=0

@@ -48,29 +48,31 @@ void PlaceGrainsOnLattice(World& world, std::uint64_t seed) {
   Random random(seed);
   const int count = world.grain_count();
   const double width = scene.vessel.width;
-  int placed = 0;
-  auto place = [&](double x, double z) {
+  // Random orientation and velocity per grain, drawn in placement order.
+  auto place = [&](int grain, double x, double z) {
     const double theta = random.Uniform(0.0, 2 * std::numbers::pi);
     const double speed = init.max_speed * random.Uniform();
     const double dir = random.Uniform(0.0, 2 * std::numbers::pi);
-    world.PlaceGrain(placed++, x, z, theta, speed * std::cos(dir), speed * std::sin(dir));
+    world.PlaceGrain(grain, x, z, theta, speed * std::cos(dir), speed * std::sin(dir));
   };
   if (init.lattice_rows > 0) {
     const int cols = (count + init.lattice_rows - 1) / init.lattice_rows;
     const double sx = width / cols;
-    for (int k = 0; placed < count; ++k) place((k % cols + 0.5) * sx, init.lattice_z0 + (k / cols) * init.lattice_spacing);
+    for (int k = 0; k < count; ++k) place(k, (k % cols + 0.5) * sx, init.lattice_z0 + (k / cols) * init.lattice_spacing);
     return;
   }
   const double a = init.lattice_spacing;
   const int cols = static_cast<int>(std::floor(width / a));
-  for (double z = init.lattice_z0; placed < count; z += a) {
+  int placed = 0;
+  for (int row = 0; placed < count; ++row) {
+    const double z = init.lattice_z0 + row * a;
     if (z > init.fill_height) {
       throw InitialStateError("cannot place " + std::to_string(count) + " grains below the fill height " +
                               std::to_string(init.fill_height) + " (placed " + std::to_string(placed) + ")");
     }
     for (int c = 0; c < cols && placed < count; ++c) {
       const double x = width / 2 + (c - 0.5 * (cols - 1)) * a;
-      if (SiteIsClear(world, x, z)) place(x, z);
+      if (SiteIsClear(world, x, z)) place(placed++, x, z);
     }
   }
 }

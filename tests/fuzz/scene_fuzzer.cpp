@@ -1,0 +1,7 @@
+// libFuzzer target: scene files. Built only with -DVIBROBED_FUZZ=ON and clang.
+#include "parser_targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  vibrobed::fuzz::FuzzScene(std::string_view(reinterpret_cast<const char*>(data), size));
+  return 0;
+}
