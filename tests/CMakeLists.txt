@@ -9,6 +9,9 @@ add_subdirectory(fuzz)
 if(NOT VIBROBED_CORE_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)
 endif()
+if(NOT VIBROBED_CORE_ONLY)
+  add_subdirectory(tools)
+endif()
 
 # The core must stay free of MPI and HDF5 (style rule 1).
 add_test(NAME core_includes_no_mpi_or_hdf5

@@ -84,7 +84,7 @@ const std::vector<Column>& Columns() {
       // Every attempt, every invocation.
       {"attempts/case_id", T::kI64, S::kAttempts, "1", "case of the attempt, -1: unused row"},
       {"attempts/run", T::kI32, S::kAttempts, "1", "row of /runs that made the attempt"},
-      {"attempts/outcome", T::kI32, S::kAttempts, "enum", "1 running (never finished), 2 done, 3 failed, 0 interrupted"},
+      {"attempts/outcome", T::kI32, S::kAttempts, "enum", "0 interrupted, 1 running (never finished), 2 done, 3 failed, 4 superseded by a rerun"},
       {"attempts/reason", T::kReason, S::kAttempts, "text", "failure or interruption reason"},
       {"attempts/worker_rank", T::kI32, S::kAttempts, "1", "MPI rank"},
       {"attempts/host", T::kHost, S::kAttempts, "text", "host"},

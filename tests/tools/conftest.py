@@ -1,0 +1,196 @@
+"""Fixtures for the tests of the archive tools (tools/*.py).
+
+A session makes two REAL archives with the vibrobed binary (env VIBROBED,
+default build/src/app/vibrobed): a small campaign swept under mpirun and a
+one-case archive with snapshots from `vibrobed run --out`. Other archives
+(partial, foreign, newer schema) are derived from them with h5py.
+A missing binary or mpirun is a test failure, never a skip.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+TOOLS = ROOT / "tools"
+PYTHON = "/usr/bin/python3"
+sys.path.insert(0, str(TOOLS))
+
+# tools/env.sh: Open MPI as root, oversubscription on 2 cores, loopback only.
+MPI_ENV = {
+    "OMPI_ALLOW_RUN_AS_ROOT": "1",
+    "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+    "OMPI_MCA_rmaps_base_oversubscribe": "1",
+    "OMPI_MCA_btl": "self,vader,tcp",
+    "OMPI_MCA_btl_tcp_if_include": "lo",
+    "OMPI_MCA_oob_tcp_if_include": "lo",
+    "OMPI_MCA_pml": "ob1",
+}
+
+SCENE = ROOT / "campaigns" / "scenes" / "maeno1995.toml"
+SHORT = {"run.periods": 4.0, "run.transient_periods": 1, "init.drag_time": 10.0, "init.free_settle_time": 5.0}
+
+# 2 x 2 grid (Γ x Dc; ω is not an axis: every case has the scene's ω = 3), 2 replicas: 8 cases.
+CAMPAIGN = f"""\
+[campaign]
+name = "toolstest"
+scene = "{SCENE}"
+replicas = 2
+seed = 424242
+
+[set]
+{chr(10).join(f'"{k}" = {v}' for k, v in SHORT.items())}
+
+[axes]
+"drive.gamma" = [5.0, 7.0]
+"tube.dc" = [30.0, 18.0]
+"""
+CAMPAIGN_CASES = 8
+CAMPAIGN_GRID = 4
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    for k, v in MPI_ENV.items():
+        env.setdefault(k, v)
+    env["MPLBACKEND"] = "Agg"
+    return env
+
+
+@pytest.fixture(scope="session")
+def vibrobed() -> str:
+    path = os.environ.get("VIBROBED") or str(ROOT / "build" / "src" / "app" / "vibrobed")
+    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        pytest.fail(f"vibrobed binary not found at '{path}': build it (tools/build.sh, or cmake --build BUILD "
+                    f"--target vibrobed) or set VIBROBED=/path/to/vibrobed", pytrace=False)
+    return path
+
+
+@pytest.fixture(scope="session")
+def work(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("tools")
+
+
+def _run(cmd, cwd, timeout=600) -> subprocess.CompletedProcess:
+    p = subprocess.run(cmd, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=timeout)
+    if p.returncode != 0:
+        pytest.fail(f"command failed ({p.returncode}): {' '.join(map(str, cmd))}\n"
+                    f"stdout:\n{p.stdout[-3000:]}\nstderr:\n{p.stderr[-3000:]}", pytrace=False)
+    return p
+
+
+@pytest.fixture(scope="session")
+def campaign_archive(vibrobed, work) -> Path:
+    """A real 8-case campaign archive, swept with mpirun -n 3 (rank 0 schedules, 2 workers)."""
+    mpirun = shutil.which("mpirun")
+    if not mpirun:
+        pytest.fail("mpirun not found on PATH (Debian: openmpi-bin)", pytrace=False)
+    d = work / "campaign"
+    d.mkdir()
+    (d / "toolstest.toml").write_text(CAMPAIGN)
+    out = d / "toolstest.h5"
+    _run([mpirun, "-n", "3", vibrobed, "sweep", "toolstest.toml", "--out", str(out)], cwd=d)
+    assert out.is_file()
+    return out
+
+
+@pytest.fixture(scope="session")
+def snapshot_archive(vibrobed, work) -> Path:
+    """A real one-case archive with snapshots (vibrobed run --out)."""
+    d = work / "snapshot"
+    d.mkdir()
+    out = d / "snap.h5"
+    cmd = [vibrobed, "run", str(SCENE)]
+    for k, v in SHORT.items():
+        cmd += ["--set", f"{k}={v}"]
+    cmd += ["--set", "measure.snapshot_every=2",
+            "--set", 'scene.measurements=["delta_z","flow","monitors","snapshots"]', "--out", str(out)]
+    _run(cmd, cwd=d)
+    assert out.is_file()
+    return out
+
+
+# Statuses of the partial copy: 5 done, 1 failed, 1 running (interrupted), 1 pending.
+PARTIAL_STATUS = [2, 2, 1, 2, 3, 0, 2, 2]
+PARTIAL_REASON = "torn grain: spring strain 0.95 > 0.9 (test)"
+
+
+@pytest.fixture(scope="session")
+def partial_archive(campaign_archive, work) -> Path:
+    """A copy of the campaign archive made partial by editing cases/status (the
+    commit mark of each case); its /aggregates are now stale."""
+    out = work / "partial.h5"
+    shutil.copy(campaign_archive, out)
+    with h5py.File(out, "r+") as f:
+        f["cases/status"][:] = np.array(PARTIAL_STATUS, dtype=np.int32)
+        f["cases/reason"][4] = PARTIAL_REASON.encode()
+        f["cases/reason"][2] = b"interrupted (test)"
+    return out
+
+
+@pytest.fixture(scope="session")
+def bad_files(work, campaign_archive) -> dict[str, tuple[Path, str]]:
+    """{kind: (path, expected message fragment)} of inputs every tool must refuse with exit 2."""
+    d = work / "bad"
+    d.mkdir()
+    text = d / "notes.h5"
+    text.write_text("this is not an archive\n")
+    foreign = d / "foreign.h5"
+    with h5py.File(foreign, "w") as f:
+        f["data"] = np.arange(3)
+    wrong = d / "wrong_format.h5"
+    with h5py.File(wrong, "w") as f:
+        f.attrs["format"] = np.bytes_("something-else")
+    newer = d / "newer.h5"
+    shutil.copy(campaign_archive, newer)
+    with h5py.File(newer, "r+") as f:
+        f.attrs.modify("schema_version", np.int64(2))
+    return {
+        "missing": (d / "does_not_exist.h5", "no such file"),
+        "text": (text, "not an HDF5 file"),
+        "foreign": (foreign, "not a vibrobed archive"),
+        "wrong_format": (wrong, "not a vibrobed archive"),
+        "newer": (newer, "newer than this reader"),
+    }
+
+
+def run_tool(tool: str, *args, check: bool = True, cwd=None) -> subprocess.CompletedProcess:
+    cmd = [PYTHON, str(TOOLS / tool), *map(str, args)]
+    p = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300, cwd=cwd)
+    if check and p.returncode != 0:
+        pytest.fail(f"{tool} exited {p.returncode}\nstdout:\n{p.stdout[-3000:]}\nstderr:\n{p.stderr[-3000:]}",
+                    pytrace=False)
+    return p
+
+
+def describe(tool: str, *args) -> dict:
+    p = run_tool(tool, *args, "--describe")
+    return json.loads(p.stdout)
+
+
+@pytest.fixture(scope="session")
+def described(campaign_archive, partial_archive, snapshot_archive, work):
+    """Cache: described(tool, which) runs the tool once with --describe on the
+    'campaign', 'partial' or 'snapshot' archive and returns its JSON."""
+    archives = {"campaign": campaign_archive, "partial": partial_archive, "snapshot": snapshot_archive}
+    out_of = {"plot_delta_z.py": "dz.png", "plot_flow.py": "flow", "plot_series.py": "series",
+              "plot_snapshot.py": "snap.png", "report.py": "report"}
+    cache: dict = {}
+
+    def get(tool: str, which: str) -> dict:
+        key = (tool, which)
+        if key not in cache:
+            d = work / "out" / which
+            d.mkdir(parents=True, exist_ok=True)
+            cache[key] = describe(tool, archives[which], "--out", d / out_of[tool])
+        return cache[key]
+    return get

@@ -1,0 +1,676 @@
+#!/usr/bin/python3
+"""Reader for vibrobed campaign archives (HDF5, schema version 1).
+
+The archive layout is defined by src/archive/schema.cpp (datasets) and
+src/archive/archive.cpp (root attributes); docs/ARCHIVE.md describes it for
+users. This module reads only what the schema documents:
+
+    >>> from vibrobed_archive import open_archive
+    >>> with open_archive("quick.h5") as a:
+    ...     print(a.axes, a.counts, a.partial)
+    ...     dz = a.case("delta_z_mean")          # /cases/delta_z_mean, [cases]
+    ...     agg = a.aggregates()                 # per grid point, mean/sem/n
+
+It also holds the small helpers the plotting tools share (error exit, partial
+labels, figure descriptions for --describe). Needs Debian's python3-h5py and
+numpy; matplotlib only for the figure helpers.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+try:  # Python >= 3.11
+    import tomllib
+except ImportError:  # pragma: no cover
+    tomllib = None
+
+FORMAT_NAME = "vibrobed-archive"
+SCHEMA_VERSION = 1
+
+PENDING, RUNNING, DONE, FAILED = 0, 1, 2, 3
+STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed"}
+# attempts/outcome; 4 is written by src/campaign/runner.cpp (kAttemptSuperseded).
+ATTEMPT_OUTCOMES = {0: "interrupted", 1: "running (never finished)", 2: "done", 3: "failed",
+                    4: "superseded by a rerun"}
+
+# Root attributes (archive.cpp): integer ones and string ones.
+INT_ATTRIBUTES = ("schema_version", "cases", "grid_points", "replicas", "max_periods", "max_window",
+                  "flow_nx", "flow_nz", "snapshot_frames", "sub_particles")
+STRING_ATTRIBUTES = ("format", "campaign_name", "axes", "campaign_seed")
+
+# Pair classes of cases/max_overlap and phases of cases/profile_s, in column order.
+PAIR_CLASSES = ("c-c", "c-r", "r-r", "c-v", "r-v", "plate")
+PROFILE_PHASES = ("integrate", "neighbours", "bonds", "pairs", "walls", "fields", "checks", "measure")
+
+# Every dataset of schema version 1: name -> (shape, units). Shapes use the
+# names of the root attributes; "axes" is max(1, number of axis keys).
+# Keep in step with src/archive/schema.cpp (tests/tools checks it).
+SCHEMA = {
+    "cases/case_id": ("cases", "1"),
+    "cases/grid_index": ("cases", "1"),
+    "cases/replica": ("cases", "1"),
+    "cases/seed": ("cases", "1"),
+    "cases/params": ("cases,axes", "scene units"),
+    "cases/gamma": ("cases", "1"),
+    "cases/omega": ("cases", "1/time"),
+    "cases/dc": ("cases", "length"),
+    "cases/status": ("cases", "enum"),
+    "cases/reason": ("cases", "text"),
+    "cases/worker_rank": ("cases", "1"),
+    "cases/host": ("cases", "text"),
+    "cases/start_time": ("cases", "s since epoch"),
+    "cases/end_time": ("cases", "s since epoch"),
+    "cases/wall_s": ("cases", "s"),
+    "cases/timed_wall_s": ("cases", "s"),
+    "cases/steps": ("cases", "1"),
+    "cases/settle_steps": ("cases", "1"),
+    "cases/fail_step": ("cases", "1"),
+    "cases/dt": ("cases", "time"),
+    "cases/sub_particle_steps_per_s": ("cases", "1/s"),
+    "cases/state_hash": ("cases", "1"),
+    "cases/final_kinetic_energy": ("cases", "energy"),
+    "cases/initial_delta_z": ("cases", "length"),
+    "cases/delta_z_mean": ("cases", "length"),
+    "cases/delta_z_sem": ("cases", "length"),
+    "cases/delta_z_samples": ("cases", "1"),
+    "cases/z_outside_mean": ("cases", "length"),
+    "cases/strobe_time": ("cases,max_periods", "time"),
+    "cases/z_inside": ("cases,max_periods", "length"),
+    "cases/z_outside": ("cases,max_periods", "length"),
+    "cases/delta_z": ("cases,max_periods", "length"),
+    "cases/window_periods": ("cases", "1"),
+    "cases/I": ("cases", "grains"),
+    "cases/I_per_period": ("cases", "grains/period"),
+    "cases/I_period": ("cases,max_window", "grains"),
+    "cases/gross_period": ("cases,max_window", "crossings"),
+    "cases/flow_jx": ("cases,flow_nz,flow_nx", "grains"),
+    "cases/flow_jz": ("cases,flow_nz,flow_nx", "grains"),
+    "cases/displacement_x": ("cases,flow_nz,flow_nx", "length"),
+    "cases/displacement_z": ("cases,flow_nz,flow_nx", "length"),
+    "cases/max_overlap": ("cases,6", "length"),
+    "cases/max_spring_strain": ("cases", "1"),
+    "cases/containment_activations": ("cases", "sub-particle steps"),
+    "cases/max_grains_outside": ("cases", "grains"),
+    "cases/max_tunnelling": ("cases", "ring discs"),
+    "cases/mean_tunnelling": ("cases", "ring discs"),
+    "cases/max_below_bottom": ("cases", "sub-particles"),
+    "cases/energy_residual": ("cases", "1"),
+    "cases/neighbour_builds": ("cases", "1"),
+    "cases/profile_s": ("cases,8", "s"),
+    "cases/snapshot_time": ("cases,snapshot_frames", "time"),
+    "cases/snapshot_vessel_z": ("cases,snapshot_frames", "length"),
+    "cases/snapshot_x": ("cases,snapshot_frames,sub_particles", "length"),
+    "cases/snapshot_z": ("cases,snapshot_frames,sub_particles", "length"),
+    "cases/snapshot_vx": ("cases,snapshot_frames,sub_particles", "length/time"),
+    "cases/snapshot_vz": ("cases,snapshot_frames,sub_particles", "length/time"),
+    "grid/params": ("grid_points,axes", "scene units"),
+    "aggregates/delta_z_mean": ("grid_points", "length"),
+    "aggregates/delta_z_sd": ("grid_points", "length"),
+    "aggregates/delta_z_sem": ("grid_points", "length"),
+    "aggregates/delta_z_n": ("grid_points", "1"),
+    "aggregates/I_mean": ("grid_points", "grains"),
+    "aggregates/I_sd": ("grid_points", "grains"),
+    "aggregates/I_sem": ("grid_points", "grains"),
+    "aggregates/I_n": ("grid_points", "1"),
+    "aggregates/done": ("grid_points", "1"),
+    "aggregates/failed": ("grid_points", "1"),
+    "attempts/case_id": ("attempts", "1"),
+    "attempts/run": ("attempts", "1"),
+    "attempts/outcome": ("attempts", "enum"),
+    "attempts/reason": ("attempts", "text"),
+    "attempts/worker_rank": ("attempts", "1"),
+    "attempts/host": ("attempts", "text"),
+    "attempts/start_time": ("attempts", "s since epoch"),
+    "attempts/end_time": ("attempts", "s since epoch"),
+    "attempts/wall_s": ("attempts", "s"),
+    "attempts/write_s": ("attempts", "s"),
+    "runs/kind": ("runs", "text"),
+    "runs/command": ("runs", "text"),
+    "runs/start_time": ("runs", "s since epoch"),
+    "runs/end_time": ("runs", "s since epoch"),
+    "runs/ranks": ("runs", "1"),
+    "runs/git_commit": ("runs", "text"),
+    "runs/exit_code": ("runs", "1"),
+    "runs/setup_s": ("runs", "s"),
+    "runs/finalise_s": ("runs", "s"),
+    "runs/scheduler_busy_s": ("runs", "s"),
+}
+# Added to schema version 1 after its first archives were written (commit
+# ae85584): absent from older version-1 archives, so optional here.
+LATE_DATASETS = ("attempts/write_s", "runs/setup_s", "runs/finalise_s", "runs/scheduler_busy_s")
+SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
+PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
+
+# Short labels of well-known axis keys, for titles and tables.
+AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
+
+
+class ArchiveError(Exception):
+    """The file is missing, not HDF5, not a vibrobed archive, or inconsistent."""
+
+
+def _text(value) -> str:
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value[()]
+    if isinstance(value, (bytes, np.bytes_)):
+        return bytes(value).split(b"\0", 1)[0].decode("utf-8", "replace")
+    return str(value)
+
+
+def _texts(array) -> list[str]:
+    return [_text(v) for v in np.asarray(array).ravel()]
+
+
+def format_number(v, digits: int = 4) -> str:
+    """Compact number for labels: 5.0 -> '5', 0.125 -> '0.125', NaN -> 'nan'."""
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "nan"
+    return f"{float(v):.{digits}g}"
+
+
+def mean_sem(values) -> tuple[float, float, int]:
+    """Mean, standard error (sample sd / sqrt(n)) and n over the finite values,
+    like Describe() in src/core/statistics.cpp."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    n = int(v.size)
+    if n == 0:
+        return math.nan, math.nan, 0
+    if n < 2:
+        return float(v.mean()), math.nan, n
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(n)), n
+
+
+def format_mean_sem(mean: float, sem: float, n: int | None = None, digits: int = 4) -> str:
+    """'450 ± 17', '-6.627 ± 0.072' (sem to 2 significant digits, the mean to
+    the same decimals); the mean alone (`digits` significant) without a sem."""
+    if mean is None or not np.isfinite(mean):
+        s = "—"
+    elif sem is not None and np.isfinite(sem) and sem > 0:
+        decimals = max(0, 1 - int(math.floor(math.log10(sem))))
+        s = f"{mean:.{decimals}f} ± {sem:.{decimals}f}"
+    elif sem == 0:
+        s = f"{mean:.{digits}g} ± 0"
+    elif abs(mean) >= 10 ** digits:
+        s = f"{mean:.0f}"
+    else:
+        s = f"{mean:.{digits}g}"
+    return s if n is None else f"{s} (n={n})"
+
+
+@dataclass
+class Geometry:
+    """Vessel and tube geometry of one case (SPEC section 3), from the scene
+    text, the campaign's [set] and the case's axis values; SPEC defaults else."""
+    width: float = 90.0        # Dv, side-wall centre lines at x = 0 and width
+    height: float = 135.0      # Hv, top side-wall sub-particle
+    wall_radius: float = 1.5   # Rv
+    spacing: float = 3.0       # wall sub-particle spacing
+    walls: str = "discs"
+    tube: bool = True
+    dc: float = 30.0           # tube centre-line width
+    hs: float = 45.0           # lowest tube sub-particle (lab frame)
+    hc: float = 105.0          # column length
+    shape: str = "poeschel"
+    centre_radius: float = 3.0
+    ring_radius: float = 0.5
+    disc_radius: float = 3.0
+
+    @property
+    def per_grain(self) -> int:
+        return 5 if self.shape == "poeschel" else 1
+
+    @property
+    def grain_radius(self) -> float:
+        return self.centre_radius if self.shape == "poeschel" else self.disc_radius
+
+    def tube_columns(self) -> tuple[float, float]:
+        return self.width / 2 - self.dc / 2, self.width / 2 + self.dc / 2
+
+
+_GEOMETRY_KEYS = {
+    "vessel.width": "width", "vessel.height": "height", "vessel.wall_radius": "wall_radius",
+    "vessel.spacing": "spacing", "vessel.walls": "walls", "tube.dc": "dc", "tube.hs": "hs", "tube.hc": "hc",
+    "grains.shape": "shape", "grains.centre_radius": "centre_radius", "grains.ring_radius": "ring_radius",
+    "grains.disc_radius": "disc_radius",
+}
+
+
+def _flatten(table: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in table.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+class Archive:
+    """An open vibrobed archive (read only). Use as a context manager."""
+
+    def __init__(self, path: str):
+        import h5py  # Debian python3-h5py
+
+        self.path = path
+        if not os.path.exists(path):
+            raise ArchiveError(f"'{path}': no such file")
+        if os.path.isdir(path):
+            raise ArchiveError(f"'{path}' is a directory, not an archive")
+        try:
+            is_hdf5 = h5py.is_hdf5(path)
+        except OSError as e:
+            raise ArchiveError(f"'{path}': cannot read ({e.strerror or e})") from None
+        if not is_hdf5:
+            raise ArchiveError(f"'{path}' is not an HDF5 file (not a vibrobed archive)")
+        try:
+            self.h5 = h5py.File(path, "r")
+        except OSError as e:
+            raise ArchiveError(f"'{path}': cannot open as HDF5 (truncated or locked?): {e}") from None
+        try:
+            self._validate()
+        except Exception:
+            self.h5.close()
+            raise
+        self._cache: dict[str, np.ndarray] = {}
+
+    # -- opening ---------------------------------------------------------
+    def _validate(self) -> None:
+        attrs = self.h5.attrs
+        if "format" not in attrs:
+            raise ArchiveError(f"'{self.path}' is an HDF5 file but not a vibrobed archive (no 'format' attribute)")
+        fmt = _text(attrs["format"])
+        if fmt != FORMAT_NAME:
+            raise ArchiveError(f"'{self.path}' is not a vibrobed archive (format '{fmt}')")
+        if "schema_version" not in attrs:
+            raise ArchiveError(f"'{self.path}' is corrupt: missing attribute 'schema_version'")
+        version = int(attrs["schema_version"])
+        if version > SCHEMA_VERSION:
+            raise ArchiveError(f"'{self.path}' has archive schema version {version}, newer than this reader "
+                               f"({SCHEMA_VERSION}): use the tools of a newer vibrobed")
+        if version < 1:
+            raise ArchiveError(f"'{self.path}' has an invalid schema version {version}")
+        self.schema_version = version
+        for name in INT_ATTRIBUTES + STRING_ATTRIBUTES:
+            if name not in attrs:
+                raise ArchiveError(f"'{self.path}' is corrupt or incomplete: missing attribute '{name}'")
+        self.format = fmt
+        self.campaign_name = _text(attrs["campaign_name"])
+        self.campaign_seed = _text(attrs["campaign_seed"])
+        self.n_cases = int(attrs["cases"])
+        self.grid_points = int(attrs["grid_points"])
+        self.replicas = int(attrs["replicas"])
+        self.max_periods = int(attrs["max_periods"])
+        self.max_window = int(attrs["max_window"])
+        self.flow_nx = int(attrs["flow_nx"])
+        self.flow_nz = int(attrs["flow_nz"])
+        self.snapshot_frames = int(attrs["snapshot_frames"])
+        self.sub_particles = int(attrs["sub_particles"])
+        axes = _text(attrs["axes"])
+        self.axes: list[str] = axes.split("\n") if axes else []
+        if self.n_cases < 0 or self.grid_points < 0 or self.max_periods < 1:
+            raise ArchiveError(f"'{self.path}' has an inconsistent layout")
+        for name in ("cases/status", "cases/grid_index", "cases/replica", "cases/gamma", "cases/omega",
+                     "cases/dc", "grid/params"):
+            if name not in self.h5:
+                raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
+        if self.h5["cases/status"].shape != (self.n_cases,):
+            raise ArchiveError(f"'{self.path}' is inconsistent: cases/status has shape "
+                               f"{self.h5['cases/status'].shape}, expected ({self.n_cases},)")
+
+    def close(self) -> None:
+        self.h5.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- raw datasets ----------------------------------------------------
+    def read(self, name: str) -> np.ndarray:
+        """A documented dataset, whole (e.g. 'cases/I', 'aggregates/done');
+        fixed-length string datasets come back as lists of str."""
+        if name not in SCHEMA and name not in PROVENANCE_TEXTS:
+            raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
+        if name in self._cache:
+            return self._cache[name]
+        if name not in self.h5:
+            if name in SNAPSHOT_DATASETS:
+                raise ArchiveError(f"'{self.path}' has no snapshots (snapshot_frames = {self.snapshot_frames})")
+            raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
+        ds = self.h5[name]
+        if ds.dtype.kind == "S":
+            value = _texts(ds[()]) if ds.shape != () else _text(ds[()])
+        else:
+            value = ds[()]
+        self._cache[name] = value
+        return value
+
+    def case(self, column: str) -> np.ndarray:
+        """A per-case dataset by its short name: case('I') is /cases/I."""
+        return self.read(column if column.startswith("cases/") else "cases/" + column)
+
+    def case_row(self, column: str, case_id: int) -> np.ndarray:
+        """One case's row of a per-case dataset, without reading the others
+        (use for the big flow and snapshot datasets)."""
+        name = column if column.startswith("cases/") else "cases/" + column
+        if name in self._cache:
+            return self._cache[name][case_id]
+        if name not in SCHEMA:
+            raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
+        if name not in self.h5:
+            if name in SNAPSHOT_DATASETS:
+                raise ArchiveError(f"'{self.path}' has no snapshots (snapshot_frames = {self.snapshot_frames})")
+            raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
+        return self.h5[name][case_id]
+
+    def units(self, name: str) -> str:
+        name = name if "/" in name else "cases/" + name
+        return _text(self.h5[name].attrs.get("units", b""))
+
+    def description(self, name: str) -> str:
+        name = name if "/" in name else "cases/" + name
+        return _text(self.h5[name].attrs.get("description", b""))
+
+    # -- status ----------------------------------------------------------
+    @property
+    def status(self) -> np.ndarray:
+        return self.case("status").astype(int)
+
+    @property
+    def counts(self) -> dict[str, int]:
+        s = self.status
+        return {name: int(np.count_nonzero(s == code)) for code, name in STATUS_NAMES.items()}
+
+    @property
+    def n_done(self) -> int:
+        return self.counts["done"]
+
+    @property
+    def done(self) -> np.ndarray:
+        """Boolean mask of the done cases (the only ones whose results count)."""
+        return self.status == DONE
+
+    @property
+    def partial(self) -> bool:
+        """True if any case is still pending or running (interrupted or in progress)."""
+        c = self.counts
+        return c["pending"] + c["running"] > 0
+
+    def partial_label(self) -> str:
+        return f"PARTIAL: {self.n_done} of {self.n_cases} cases done"
+
+    def title_suffix(self) -> str:
+        """' [PARTIAL: k of n cases done]' when partial, else ''."""
+        return f"  [{self.partial_label()}]" if self.partial else ""
+
+    # -- grid ------------------------------------------------------------
+    @property
+    def grid_params(self) -> np.ndarray:
+        """[grid_points, max(1, len(axes))] axis values of each grid point."""
+        return np.asarray(self.read("grid/params"), dtype=float).reshape(self.grid_points, -1)
+
+    def grid_dict(self, g: int) -> dict[str, float]:
+        row = self.grid_params[g]
+        return {key: float(row[k]) for k, key in enumerate(self.axes)}
+
+    def grid_label(self, g: int, sep: str = ", ") -> str:
+        d = self.grid_dict(g)
+        if not d:  # no axes: the drive and tube of the (single) point
+            drive = self.grid_drive()
+            d = {"drive.gamma": drive["gamma"][g], "drive.omega": drive["omega"][g]}
+            if np.isfinite(drive["dc"][g]):
+                d["tube.dc"] = drive["dc"][g]
+        return sep.join(f"{AXIS_LABELS.get(k, k)}={format_number(v)}" for k, v in d.items())
+
+    def grid_drive(self) -> dict[str, np.ndarray]:
+        """gamma, omega, dc of each grid point (from its first case), NaN if it has no case."""
+        out = {k: np.full(self.grid_points, np.nan) for k in ("gamma", "omega", "dc")}
+        gi = self.case("grid_index").astype(int)
+        for name in out:
+            col = self.case(name)
+            for c in range(self.n_cases - 1, -1, -1):
+                if 0 <= gi[c] < self.grid_points:
+                    out[name][gi[c]] = col[c]
+        return out
+
+    def cases_of(self, g: int, done_only: bool = True) -> np.ndarray:
+        mask = self.case("grid_index").astype(int) == g
+        if done_only:
+            mask &= self.done
+        return np.flatnonzero(mask)
+
+    def case_label(self, c: int) -> str:
+        g = int(self.case("grid_index")[c])
+        return f"case {c}: {self.grid_label(g)}, replica {int(self.case('replica')[c])}"
+
+    # -- aggregates ------------------------------------------------------
+    def compute_aggregates(self) -> dict[str, np.ndarray]:
+        """Per grid point statistics over the done cases, like ComputeAggregates()
+        in src/archive/archive.cpp."""
+        G = self.grid_points
+        out = {k: np.full(G, np.nan) for k in ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem")}
+        for k in ("delta_z_n", "I_n", "done", "failed"):
+            out[k] = np.zeros(G, dtype=int)
+        gi = self.case("grid_index").astype(int)
+        s = self.status
+        dz, flux = self.case("delta_z_mean"), self.case("I")
+        for g in range(G):
+            mine = gi == g
+            out["done"][g] = np.count_nonzero(mine & (s == DONE))
+            out["failed"][g] = np.count_nonzero(mine & (s == FAILED))
+            sel = mine & (s == DONE)
+            for name, col in (("delta_z", dz), ("I", flux)):
+                v = col[sel]
+                v = v[np.isfinite(v)]
+                out[f"{name}_n"][g] = v.size
+                if v.size:
+                    out[f"{name}_mean"][g] = v.mean()
+                if v.size >= 2:
+                    out[f"{name}_sd"][g] = v.std(ddof=1)
+                    out[f"{name}_sem"][g] = out[f"{name}_sd"][g] / math.sqrt(v.size)
+        out["source"] = "computed"
+        return out
+
+    def stored_aggregates(self) -> dict[str, np.ndarray] | None:
+        """/aggregates as written by the last finished sweep/resume/rerun, or
+        None if they were never written (done = -1, the fill value)."""
+        names = ("delta_z_mean", "delta_z_sd", "delta_z_sem", "delta_z_n", "I_mean", "I_sd", "I_sem", "I_n",
+                 "done", "failed")
+        out = {k: np.asarray(self.read("aggregates/" + k)) for k in names}
+        if out["done"].size and np.any(out["done"] < 0):
+            return None
+        out["source"] = "archive"
+        return out
+
+    def aggregates(self) -> dict[str, np.ndarray]:
+        """Per grid point aggregates: /aggregates when written and consistent
+        with the case rows (same done/failed counts), else computed from the
+        done cases. The 'source' key says which ('archive' or 'computed')."""
+        stored = self.stored_aggregates()
+        computed = self.compute_aggregates()
+        if stored is not None and np.array_equal(stored["done"], computed["done"]) and \
+                np.array_equal(stored["failed"], computed["failed"]):
+            return stored
+        return computed
+
+    # -- failures, attempts, runs, provenance ----------------------------
+    def failures(self) -> list[dict]:
+        """Failed cases, with reason, host, rank and step."""
+        s = self.status
+        reason, host = self.case("reason"), self.case("host")
+        rank, step = self.case("worker_rank"), self.case("fail_step")
+        out = []
+        for c in np.flatnonzero(s == FAILED):
+            out.append({"case": int(c), "grid": self.grid_label(int(self.case("grid_index")[c])),
+                        "replica": int(self.case("replica")[c]), "reason": reason[c], "host": host[c],
+                        "rank": int(rank[c]), "fail_step": int(step[c])})
+        return out
+
+    def unfinished(self) -> list[dict]:
+        """Pending and running cases (running = interrupted or still going)."""
+        s = self.status
+        reason = self.case("reason")
+        return [{"case": int(c), "status": STATUS_NAMES[int(s[c])], "grid": self.grid_label(int(self.case("grid_index")[c])),
+                 "replica": int(self.case("replica")[c]), "reason": reason[c]}
+                for c in np.flatnonzero((s == PENDING) | (s == RUNNING))]
+
+    def attempts(self) -> list[dict]:
+        ids = np.asarray(self.read("attempts/case_id"))
+        cols = {k: self.read("attempts/" + k) for k in ("run", "outcome", "reason", "worker_rank", "host",
+                                                        "start_time", "end_time", "wall_s", "write_s")
+                if "attempts/" + k in self.h5}
+        out = []
+        for r in np.flatnonzero(ids >= 0):
+            row = {"row": int(r), "case": int(ids[r])}
+            for k, v in cols.items():
+                val = v[r]
+                row[k] = val if isinstance(val, str) else (float(val) if k.endswith(("time", "_s")) else int(val))
+            row["outcome_name"] = ATTEMPT_OUTCOMES.get(row["outcome"], str(row["outcome"]))
+            out.append(row)
+        return out
+
+    def runs(self) -> list[dict]:
+        kinds = self.read("runs/kind")
+        cols = {k: self.read("runs/" + k) for k in ("command", "start_time", "end_time", "ranks", "git_commit",
+                                                    "exit_code", "setup_s", "finalise_s", "scheduler_busy_s")
+                if "runs/" + k in self.h5}
+        out = []
+        for r, kind in enumerate(kinds):
+            if not kind:
+                continue
+            row = {"row": r, "kind": kind}
+            for k, v in cols.items():
+                val = v[r]
+                row[k] = val if isinstance(val, str) else (float(val) if k.endswith(("time", "_s")) else int(val))
+            out.append(row)
+        return out
+
+    def provenance(self) -> dict[str, str]:
+        out = {}
+        if "provenance" in self.h5:
+            for k, v in self.h5["provenance"].attrs.items():
+                out[k] = _text(v) if not np.issubdtype(np.asarray(v).dtype, np.integer) else str(int(v))
+        for name in PROVENANCE_TEXTS:
+            out[name.split("/")[1]] = self.read(name) if name in self.h5 else ""
+        return out
+
+    # -- geometry ---------------------------------------------------------
+    def _scene_keys(self) -> dict:
+        if hasattr(self, "_scene_cache"):
+            return self._scene_cache
+        keys: dict = {}
+        prov = self.provenance()
+        if tomllib is not None:
+            try:
+                keys.update(_flatten(tomllib.loads(prov.get("scene_text", ""))))
+            except (tomllib.TOMLDecodeError, TypeError):
+                pass
+            try:
+                camp = tomllib.loads(prov.get("campaign_text", ""))
+                keys.update(_flatten(camp.get("set", {})))
+            except (tomllib.TOMLDecodeError, TypeError, AttributeError):
+                pass
+        self._scene_cache = keys
+        return keys
+
+    def scene_value(self, key: str, default=None):
+        """A scene key ('section.key') as the base scene text and the campaign's
+        [set] give it (not the axes or [[override]]); default if absent."""
+        return self._scene_keys().get(key, default)
+
+    def geometry(self, case_id: int | None = None) -> Geometry:
+        """Vessel, tube and grain geometry (of one case if given: its axis values apply)."""
+        geo = Geometry()
+        keys = dict(self._scene_keys())
+        keys["tube"] = any(k.startswith("tube.") for k in keys)
+        if case_id is not None:
+            params = np.asarray(self.case("params"), dtype=float).reshape(self.n_cases, -1)[case_id]
+            for k, key in enumerate(self.axes):
+                if key in _GEOMETRY_KEYS and k < params.size and np.isfinite(params[k]) and \
+                        not isinstance(getattr(geo, _GEOMETRY_KEYS[key]), str):
+                    keys[key] = float(params[k])
+        for key, attr in _GEOMETRY_KEYS.items():
+            if key in keys:
+                default = getattr(geo, attr)
+                try:
+                    setattr(geo, attr, type(default)(keys[key]))
+                except (TypeError, ValueError):
+                    pass
+        dc = self.case("dc")
+        if case_id is not None:
+            geo.tube = bool(np.isfinite(dc[case_id]))
+            if geo.tube:
+                geo.dc = float(dc[case_id])
+        else:
+            geo.tube = bool(np.any(np.isfinite(dc))) or keys["tube"]
+        return geo
+
+
+def open_archive(path: str) -> Archive:
+    return Archive(path)
+
+
+# -- helpers shared by the command-line tools --------------------------------
+
+def fail(message: str, code: int = 2):
+    """Print a one-line error and exit (2: missing or bad input)."""
+    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "vibrobed"
+    print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
+    sys.exit(code)
+
+
+def open_or_exit(path: str) -> Archive:
+    try:
+        return Archive(path)
+    except ArchiveError as e:
+        fail(str(e))
+
+
+def setup_matplotlib():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 110, "font.size": 9, "axes.titlesize": 9,
+                         "axes.labelsize": 9, "legend.fontsize": 8})
+    return plt
+
+
+def describe_figure(fig, path: str | None = None) -> dict:
+    """A JSON-able description of a figure: suptitle, and for each panel its
+    title, axis labels, legend entries and artist counts (for tests and --describe)."""
+    sup = fig._suptitle.get_text() if getattr(fig, "_suptitle", None) is not None else ""
+    panels = []
+    for ax in fig.axes:
+        if not ax.get_visible() or ax.get_label() == "<colorbar>":
+            continue
+        legend = ax.get_legend()
+        panels.append({
+            "title": " | ".join(t for t in (ax.get_title("left"), ax.get_title(), ax.get_title("right")) if t),
+            "xlabel": ax.get_xlabel(),
+            "ylabel": ax.get_ylabel(),
+            "lines": len(ax.lines),
+            "collections": len(ax.collections),
+            "patches": len(ax.patches),
+            "containers": len(ax.containers),
+            "texts": [t.get_text() for t in ax.texts],
+            "legend": [t.get_text() for t in legend.get_texts()] if legend else [],
+            "quivers": sum(1 for c in ax.collections if type(c).__name__ == "Quiver"),
+        })
+    return {"file": path, "suptitle": sup, "panels": panels,
+            "texts": [t.get_text() for t in fig.texts]}
+
+
+def print_description(figures: list[dict], **extra) -> None:
+    doc = {"figures": figures}
+    doc.update(extra)
+    print(json.dumps(doc, indent=1, ensure_ascii=False))
