@@ -7,6 +7,7 @@
 
 #include "campaign_cases.hpp"
 #include "scene_test_util.hpp"
+#include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/scene/campaign_file.hpp"
 
 namespace vibrobed::scene::testing {
@@ -123,23 +124,26 @@ TEST(ShippedCampaigns, Maeno1995IsThePapersGrid) {
   EXPECT_FALSE(c.scene_text.empty());
 }
 
+// The default job must stay small: about a minute on 2 cores at ~25 million
+// sub-particle steps per second per core is ~3e9 sub-particle steps.
 TEST(ShippedCampaigns, QuickIsSmall) {
   const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "quick.toml");
   EXPECT_EQ(c.name, "quick");
-  EXPECT_EQ(c.replicas, 2);
-  EXPECT_EQ(c.seed, 20260101U);
-  EXPECT_EQ(c.output, "quick.h5");
-  ASSERT_EQ(c.axes.size(), 2U);
-  EXPECT_EQ(c.axes[0].key, "drive.gamma");
-  EXPECT_EQ(c.axes[1].key, "tube.dc");
-  ASSERT_EQ(c.set.size(), 4U);
-  EXPECT_EQ(c.set[0].first, "run.periods");  // file order
-  const SceneDef first = BuildCase(c, {0, 0});
-  EXPECT_EQ(first.run.periods, 8.0);
-  EXPECT_EQ(first.run.transient_periods, 2);
-  EXPECT_EQ(first.init.drag_time, 10.0);
-  EXPECT_EQ(first.init.free_settle_time, 5.0);
-  EXPECT_EQ(first.grains.count, 200);
+  std::vector<std::size_t> index(c.axes.size(), 0);
+  double cost = 0.0;
+  int cases = 0;
+  while (true) {
+    for (int r = 0; r < c.replicas; ++r) {
+      cost += EstimatedCaseCost(BuildCase(c, index));
+      ++cases;
+    }
+    std::size_t a = 0;
+    while (a < index.size() && ++index[a] == c.axes[a].values.size()) index[a++] = 0;
+    if (a == index.size()) break;
+  }
+  EXPECT_GE(cases, 8);   // enough points for every figure to have something to show
+  EXPECT_LE(cases, 32);
+  EXPECT_LT(cost, 3e9) << cases << " cases";
 }
 
 TEST(ShippedCampaigns, EveryCaseBuilds) {
