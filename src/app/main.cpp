@@ -83,6 +83,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vibrobed: rerun needs --failed, --case ID... or --where EXPR\n");
     return campaign::kExitBadInput;
   }
+  // The runner reads an empty expression as "no --where"; given explicitly, it is an error.
+  if (rerun_cmd->parsed() && *where_opt && selection.where.empty()) {
+    std::fprintf(stderr, "vibrobed: --where '': empty expression\n");
+    return campaign::kExitBadInput;
+  }
   runner.command_line = command_line;
   boost::mpi::environment env(boost::mpi::threading::single, true);
   boost::mpi::communicator world;

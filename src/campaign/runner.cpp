@@ -550,7 +550,12 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
       } else {
         error = CheckWritableTarget(path, EstimatedArchiveBytes(ctx.layout));
         if (error.empty() && lock.Acquire(path, error)) {
-          fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
+          if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
+            error = "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
+                    "', rerun cases with 'vibrobed rerun', or remove it";
+          } else {
+            fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
+          }
         }
       }
     }

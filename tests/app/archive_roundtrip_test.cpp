@@ -1,0 +1,838 @@
+// The archive round trip: every field of a CaseResult, the attempts, runs and
+// aggregates written through the Archive API come back bit for bit; rows never
+// written keep their fill values; every dataset describes itself (units,
+// description); foreign files are refused with a clear ArchiveError.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <boost/mpi/environment.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "vibrobed/archive/archive.hpp"
+
+namespace vibrobed::archive {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Layout of the test archive.
+constexpr int kCases = 3;
+constexpr int kGridPoints = 3;
+constexpr int kAxes = 2;
+constexpr int kPeriods = 6;
+constexpr int kWindow = 4;
+constexpr int kFlowNx = 3;
+constexpr int kFlowNz = 2;
+constexpr int kFrames = 2;
+constexpr int kSubs = 5;
+constexpr int kAttemptCapacity = 4;
+constexpr int kWritten = 1;   // the case with a full result
+constexpr int kRunning = 2;   // only WriteRunning + WriteStatus(failed)
+// Case 0 is never written past its plan.
+
+std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
+std::vector<std::uint64_t> Bits(const std::vector<double>& v) {
+  std::vector<std::uint64_t> out;
+  for (double x : v) out.push_back(Bits(x));
+  return out;
+}
+
+// A distinctive double: not exactly representable in short decimal, different per (a, b).
+double Val(int a, int b) { return (a + 1) * 1000.0 + b / 7.0 + 1.0 / 3.0; }
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "vibrobed_archive_test.XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string File(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+Layout TestLayout() {
+  Layout l;
+  l.cases = kCases;
+  l.grid_points = kGridPoints;
+  l.replicas = 1;
+  l.axis_keys = {"drive.gamma", "tube.dc"};
+  l.max_periods = kPeriods;
+  l.max_window = kWindow;
+  l.flow_nx = kFlowNx;
+  l.flow_nz = kFlowNz;
+  l.snapshot_frames = kFrames;
+  l.sub_particles = kSubs;
+  l.attempt_capacity = kAttemptCapacity;
+  return l;
+}
+
+Provenance TestProvenance() {
+  Provenance p;
+  p.campaign_name = "roundtrip";
+  p.campaign_text = "[campaign]\nname = \"roundtrip\"\nscene = \"x.toml\"\n# \xc3\xa9 utf-8\n";
+  p.scene_text = "[scene]\nname = \"s\"\n[drive]\ngamma = 5.0\n";
+  p.git_commit = "0123456789abcdef0123456789abcdef01234567";
+  p.git_dirty = true;
+  p.compiler = "test-cc 1.0";
+  p.mpi_version = "test-mpi";
+  p.hdf5_version = "test-hdf5";
+  p.campaign_seed = 18446744073709551557ull;  // above 2^63
+  return p;
+}
+
+std::vector<CasePlan> TestPlans() {
+  std::vector<CasePlan> plans;
+  for (int c = 0; c < kCases; ++c) {
+    CasePlan p;
+    p.grid_index = c;
+    p.replica = 0;
+    p.seed = 0x8000000000000000ull + 977ull * static_cast<std::uint64_t>(c);
+    p.params = {5.0 + c, 30.0 - 6.0 * c};
+    p.gamma = 5.0 + c + 1e-12;
+    p.omega = 3.0 + 1.0 / (c + 3.0);
+    p.dc = c == 2 ? kNaN : 30.0 - 6.0 * c;
+    plans.push_back(p);
+  }
+  return plans;
+}
+
+std::vector<std::vector<double>> TestGrid() {
+  return {{5.0, 30.0}, {6.0, 24.0}, {7.0, 18.0}};
+}
+
+// A result with a distinctive value in every field the archive stores. The
+// series are shorter than the layout's columns so the tails stay NaN.
+CaseResult TestResult() {
+  CaseResult r;
+  r.status = CaseStatus::kDone;
+  r.reason = "";
+  r.fail_step = 424242;
+  r.steps = 123456789012LL;
+  r.settle_steps = 98765;
+  r.dt = 2.0943951023931953e-3;
+  r.wall_s = 12.5 + 1.0 / 3.0;
+  r.timed_wall_s = 9.25 + 1.0 / 7.0;
+  r.sub_particle_steps_per_s = 3.25e7 + 1.0 / 9.0;
+  r.seed = 77;
+  r.state_hash = 0xFEDCBA9876543210ull;
+  r.final_kinetic_energy = 4.0 / 3.0e3;
+  for (int k = 0; k < kPeriods - 1; ++k) {  // 5 of 6 strobes
+    r.strobe_time.push_back(Val(1, k));
+    r.z_inside.push_back(Val(2, k));
+    r.z_outside.push_back(k == 0 ? -0.0 : Val(3, k));
+    r.delta_z.push_back(k == 1 ? std::numeric_limits<double>::denorm_min() : Val(4, k));
+  }
+  r.initial_delta_z = -1.0 / 3.0;
+  r.delta_z_mean = 2.0 / 3.0;
+  r.delta_z_sem = 1.0 / 11.0;
+  r.delta_z_samples = 4;
+  r.z_outside_mean = 50.0 + 1.0 / 13.0;
+  r.window_periods = 3;
+  r.I = 321.0 + 1.0 / 17.0;
+  r.I_per_period = r.I / 3.0;
+  for (int k = 0; k < kWindow - 1; ++k) {  // 3 of 4 window periods
+    r.I_period.push_back(Val(5, k));
+    r.gross_period.push_back(Val(6, k));
+  }
+  r.flow_nx = kFlowNx;
+  r.flow_nz = kFlowNz;
+  r.flow_cell = 15.0;
+  for (int k = 0; k < kFlowNx * kFlowNz; ++k) {
+    r.flow_jx.push_back(Val(7, k));
+    r.flow_jz.push_back(-Val(8, k));
+    r.displacement_x.push_back(Val(9, k));
+    r.displacement_z.push_back(-Val(10, k));
+  }
+  for (int k = 0; k < kPairClassCount; ++k) r.monitors.max_overlap[static_cast<std::size_t>(k)] = Val(11, k) * 1e-6;
+  r.monitors.max_spring_strain = 0.5 + 1.0 / 19.0;
+  r.monitors.containment_activations = 9876543210L;
+  r.monitors.max_grains_outside = 7;
+  r.monitors.max_tunnelling = 11;
+  r.monitors.mean_tunnelling = 0.125 + 1.0 / 23.0;
+  r.monitors.max_below_bottom = 13;
+  r.monitors.energy_residual = 1e-9 / 3.0;
+  r.monitors.neighbour_builds = 4321;
+  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) r.profile.seconds[static_cast<std::size_t>(k)] = Val(12, k);
+  for (int f = 0; f < kFrames; ++f) {
+    Snapshot s;
+    s.time = Val(13, f);
+    s.vessel_z = -Val(14, f);
+    // The second frame has one sub-particle fewer: its last column stays NaN.
+    const int n = f == 0 ? kSubs : kSubs - 1;
+    for (int p = 0; p < n; ++p) {
+      s.x.push_back(Val(15 + f, p));
+      s.z.push_back(Val(17 + f, p));
+      s.vx.push_back(-Val(19 + f, p));
+      s.vz.push_back(-Val(21 + f, p));
+    }
+    r.snapshots.push_back(s);
+  }
+  return r;
+}
+
+const AttemptRecord kAttemptDone{kWritten, 0, static_cast<int>(CaseStatus::kDone), "", 0, "host-a", 1.7e9 + 0.25,
+                                 1.7e9 + 12.75, 12.5, 1.0 / 1024.0 + 1.0 / 3.0e6};
+const AttemptRecord kAttemptFailed{kRunning, 1, static_cast<int>(CaseStatus::kRunning), "", 0, "host-b", 1.7e9 + 20.5,
+                                   kNaN, kNaN, 2.5e-5 / 3.0};
+const char* const kFailReason = "time step too large: dt 0.05 above the stability limit 0.0167 (run.dt)";
+const RunRecord kRun0{"sweep", "vibrobed sweep roundtrip.toml --grace 5", 1.7e9, 1.7e9 + 30.0, 3,
+                      "0123456789abcdef0123456789abcdef01234567", 4, 0.5 + 1.0 / 3.0, 0.25 + 1.0 / 7.0, 1.0 / 11.0};
+const RunRecord kRun1{"rerun", "vibrobed rerun roundtrip.h5 --case 2", 1.8e9, kNaN, 1, "deadbeef", -1, 1e-3 / 3.0,
+                      kNaN, 0.0};
+
+std::vector<Aggregate> TestAggregates() {
+  return {{1.0 / 3.0, 0.25, 0.125, 2, 100.0 / 3.0, 5.5, 2.75, 2, 2, 1},
+          {kNaN, kNaN, kNaN, 0, 7.0, kNaN, kNaN, 1, 1, 0},
+          {-2.0 / 3.0, 1e-300, 5e-301, 9, -0.0, 1e300, 5e299, 8, 9, 3}};
+}
+
+// Raw readers (HDF5 C API) for what the Archive API reads only as doubles or not at all.
+class RawFile {
+ public:
+  explicit RawFile(const std::string& path) : id_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {}
+  ~RawFile() {
+    if (id_ >= 0) H5Fclose(id_);
+  }
+  hid_t id() const { return id_; }
+
+  template <typename T>
+  std::vector<T> Read(const char* name, hid_t mem_type) const {
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    EXPECT_GE(ds, 0) << name;
+    if (ds < 0) return {};
+    const hid_t space = H5Dget_space(ds);
+    std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+    EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << name;
+    H5Sclose(space);
+    H5Dclose(ds);
+    return v;
+  }
+
+  std::vector<std::string> Strings(const char* name) const {
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    EXPECT_GE(ds, 0) << name;
+    if (ds < 0) return {};
+    const hid_t type = H5Dget_type(ds);
+    const std::size_t size = H5Tget_size(type);
+    const hid_t space = H5Dget_space(ds);
+    const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
+    std::vector<char> raw(n * size);
+    EXPECT_GE(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), 0) << name;
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < n; ++k) out.emplace_back(raw.data() + k * size, strnlen(raw.data() + k * size, size));
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Dclose(ds);
+    return out;
+  }
+
+  std::vector<hsize_t> Dims(const char* name) const {
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    EXPECT_GE(ds, 0) << name;
+    if (ds < 0) return {};
+    const hid_t space = H5Dget_space(ds);
+    std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+    H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+    H5Sclose(space);
+    H5Dclose(ds);
+    return dims;
+  }
+
+  std::int64_t IntAttribute(const char* object, const char* name) const {
+    std::int64_t v = -12345;
+    const hid_t attr = H5Aopen_by_name(id_, object, name, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(attr, 0) << object << " " << name;
+    if (attr < 0) return v;
+    EXPECT_GE(H5Aread(attr, H5T_NATIVE_INT64, &v), 0);
+    H5Aclose(attr);
+    return v;
+  }
+
+  std::string StringAttribute(const char* object, const char* name) const {
+    const hid_t attr = H5Aopen_by_name(id_, object, name, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(attr, 0) << object << " " << name;
+    if (attr < 0) return "<missing>";
+    const hid_t type = H5Aget_type(attr);
+    std::string v(H5Tget_size(type), '\0');
+    EXPECT_GE(H5Aread(attr, type, v.data()), 0);
+    v.resize(std::strlen(v.c_str()));
+    H5Tclose(type);
+    H5Aclose(attr);
+    return v;
+  }
+
+ private:
+  hid_t id_;
+};
+
+// Row `row` of a [cases, ...] dataset read flat, `per_row` values a row.
+std::vector<double> Row(const std::vector<double>& flat, int row, std::size_t per_row) {
+  return {flat.begin() + static_cast<std::ptrdiff_t>(row * per_row),
+          flat.begin() + static_cast<std::ptrdiff_t>((row + 1) * per_row)};
+}
+
+// The expected row of a series column: the values, then NaN up to `width`.
+std::vector<double> Padded(std::vector<double> v, std::size_t width) {
+  v.resize(width, kNaN);
+  return v;
+}
+
+std::vector<double> AllNaN(std::size_t n) { return std::vector<double>(n, kNaN); }
+
+class ArchiveRoundTrip : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    path_ = dir_->File("roundtrip.h5");
+    Archive a = Archive::Create(path_, MPI_COMM_SELF, TestLayout(), TestProvenance(), TestPlans(), TestGrid());
+    const std::int64_t run0 = a.ReserveRows(2);
+    ASSERT_EQ(run0, 0);
+    a.WriteRun(run0, kRun0);
+
+    // Case 1: the full lifecycle of a done case.
+    a.WriteRunning(kWritten, 2, "host-a", kAttemptDone.start_time);
+    a.WriteAttempt(0, {kWritten, 0, static_cast<int>(CaseStatus::kRunning), "", 2, "host-a", kAttemptDone.start_time,
+                       kNaN, kNaN, kNaN});
+    a.WriteResult(kWritten, TestResult(), 0, "host-a", kAttemptDone.start_time, kAttemptDone.end_time);
+    a.WriteAttempt(0, kAttemptDone);
+    a.WriteStatus(kWritten, CaseStatus::kDone, "");
+
+    // Case 2: started, then failed before it produced a result.
+    a.WriteRunning(kRunning, 1, "host-b", kAttemptFailed.start_time);
+    a.WriteAttempt(1, kAttemptFailed);
+    a.WriteAttemptOutcome(1, static_cast<int>(CaseStatus::kFailed), kFailReason);
+    a.WriteStatus(kRunning, CaseStatus::kFailed, kFailReason);
+
+    // A second invocation: more attempt rows than the capacity, a second run row.
+    const std::int64_t run1 = a.ReserveRows(kAttemptCapacity + 6);
+    ASSERT_EQ(run1, 1);
+    a.WriteRun(run1, kRun1);
+    a.WriteAggregates(TestAggregates());
+    a.Flush();
+    a.Close();
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+
+  static TempDir* dir_;
+  static std::string path_;
+};
+TempDir* ArchiveRoundTrip::dir_ = nullptr;
+std::string ArchiveRoundTrip::path_;
+
+TEST_F(ArchiveRoundTrip, LayoutAndRootAttributes) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const Layout& l = a.layout();
+  EXPECT_EQ(l.cases, kCases);
+  EXPECT_EQ(l.grid_points, kGridPoints);
+  EXPECT_EQ(l.replicas, 1);
+  EXPECT_EQ(l.axis_keys, (std::vector<std::string>{"drive.gamma", "tube.dc"}));
+  EXPECT_EQ(l.max_periods, kPeriods);
+  EXPECT_EQ(l.max_window, kWindow);
+  EXPECT_EQ(l.flow_nx, kFlowNx);
+  EXPECT_EQ(l.flow_nz, kFlowNz);
+  EXPECT_EQ(l.snapshot_frames, kFrames);
+  EXPECT_EQ(l.sub_particles, kSubs);
+  EXPECT_EQ(a.path(), path_);
+  EXPECT_EQ(a.RootAttribute("format"), kFormatName);
+  EXPECT_EQ(a.RootAttribute("campaign_name"), "roundtrip");
+  EXPECT_EQ(a.RootAttribute("axes"), "drive.gamma\ntube.dc");
+  EXPECT_EQ(a.RootAttribute("campaign_seed"), "18446744073709551557");
+  EXPECT_THROW(a.RootAttribute("no_such_attribute"), ArchiveError);
+
+  RawFile f(path_);
+  EXPECT_EQ(f.IntAttribute(".", "schema_version"), kSchemaVersion);
+  EXPECT_EQ(f.IntAttribute(".", "cases"), kCases);
+  EXPECT_EQ(f.IntAttribute(".", "grid_points"), kGridPoints);
+  EXPECT_EQ(f.IntAttribute(".", "sub_particles"), kSubs);
+  EXPECT_EQ(f.StringAttribute("provenance", "git_commit"), TestProvenance().git_commit);
+  EXPECT_EQ(f.IntAttribute("provenance", "git_dirty"), 1);
+  EXPECT_EQ(f.StringAttribute("provenance", "compiler"), "test-cc 1.0");
+  EXPECT_EQ(f.StringAttribute("provenance", "mpi_version"), "test-mpi");
+  EXPECT_EQ(f.StringAttribute("provenance", "hdf5_version"), "test-hdf5");
+  EXPECT_FALSE(f.StringAttribute("provenance", "created").empty());
+}
+
+TEST_F(ArchiveRoundTrip, ProvenanceTexts) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  EXPECT_EQ(a.ReadString("provenance/campaign_text"), TestProvenance().campaign_text);
+  EXPECT_EQ(a.ReadString("provenance/scene_text"), TestProvenance().scene_text);
+  EXPECT_THROW(a.ReadString("provenance/no_such_text"), ArchiveError);
+}
+
+TEST_F(ArchiveRoundTrip, PlanColumns) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const std::vector<CasePlan> plans = TestPlans();
+  RawFile f(path_);
+  EXPECT_EQ(f.Read<std::int64_t>("cases/case_id", H5T_NATIVE_INT64), (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(f.Read<std::int64_t>("cases/grid_index", H5T_NATIVE_INT64), (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(f.Read<std::int32_t>("cases/replica", H5T_NATIVE_INT32), (std::vector<std::int32_t>{0, 0, 0}));
+  const auto seeds = f.Read<std::uint64_t>("cases/seed", H5T_NATIVE_UINT64);
+  ASSERT_EQ(seeds.size(), 3u);
+  std::vector<double> gamma, omega, dc, params;
+  for (int c = 0; c < kCases; ++c) {
+    EXPECT_EQ(seeds[c], plans[c].seed);
+    gamma.push_back(plans[c].gamma);
+    omega.push_back(plans[c].omega);
+    dc.push_back(plans[c].dc);
+    params.insert(params.end(), plans[c].params.begin(), plans[c].params.end());
+  }
+  EXPECT_EQ(Bits(a.ReadColumn("cases/gamma")), Bits(gamma));
+  EXPECT_EQ(Bits(a.ReadColumn("cases/omega")), Bits(omega));
+  EXPECT_EQ(Bits(a.ReadColumn("cases/dc")), Bits(dc));
+  EXPECT_EQ(Bits(a.ReadColumn("cases/params")), Bits(params));
+  std::vector<double> grid;
+  for (const auto& g : TestGrid()) grid.insert(grid.end(), g.begin(), g.end());
+  EXPECT_EQ(Bits(a.ReadColumn("grid/params")), Bits(grid));
+  EXPECT_EQ(f.StringAttribute("cases/params", "units"), "scene units");
+}
+
+TEST_F(ArchiveRoundTrip, ScalarResultColumns) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const CaseResult r = TestResult();
+  // Case 0 never written: NaN; case 1: the value; case 2 (failed without a result): NaN.
+  auto expect_f64 = [&](const char* name, double v) {
+    EXPECT_EQ(Bits(a.ReadColumn(name)), Bits(std::vector<double>{kNaN, v, kNaN})) << name;
+  };
+  expect_f64("cases/end_time", kAttemptDone.end_time);
+  expect_f64("cases/wall_s", r.wall_s);
+  expect_f64("cases/timed_wall_s", r.timed_wall_s);
+  expect_f64("cases/dt", r.dt);
+  expect_f64("cases/sub_particle_steps_per_s", r.sub_particle_steps_per_s);
+  expect_f64("cases/final_kinetic_energy", r.final_kinetic_energy);
+  expect_f64("cases/initial_delta_z", r.initial_delta_z);
+  expect_f64("cases/delta_z_mean", r.delta_z_mean);
+  expect_f64("cases/delta_z_sem", r.delta_z_sem);
+  expect_f64("cases/z_outside_mean", r.z_outside_mean);
+  expect_f64("cases/I", r.I);
+  expect_f64("cases/I_per_period", r.I_per_period);
+  expect_f64("cases/max_spring_strain", r.monitors.max_spring_strain);
+  expect_f64("cases/mean_tunnelling", r.monitors.mean_tunnelling);
+  expect_f64("cases/energy_residual", r.monitors.energy_residual);
+  // start_time: WriteRunning wrote it for case 2 too.
+  EXPECT_EQ(Bits(a.ReadColumn("cases/start_time")),
+            Bits(std::vector<double>{kNaN, kAttemptDone.start_time, kAttemptFailed.start_time}));
+
+  RawFile f(path_);
+  auto expect_i64 = [&](const char* name, std::int64_t v) {
+    EXPECT_EQ(f.Read<std::int64_t>(name, H5T_NATIVE_INT64), (std::vector<std::int64_t>{-1, v, -1})) << name;
+  };
+  expect_i64("cases/steps", r.steps);
+  expect_i64("cases/settle_steps", r.settle_steps);
+  expect_i64("cases/fail_step", r.fail_step);
+  expect_i64("cases/containment_activations", r.monitors.containment_activations);
+  expect_i64("cases/neighbour_builds", r.monitors.neighbour_builds);
+  auto expect_i32 = [&](const char* name, std::int32_t v) {
+    EXPECT_EQ(f.Read<std::int32_t>(name, H5T_NATIVE_INT32), (std::vector<std::int32_t>{-1, v, -1})) << name;
+  };
+  expect_i32("cases/delta_z_samples", r.delta_z_samples);
+  expect_i32("cases/window_periods", r.window_periods);
+  expect_i32("cases/max_grains_outside", r.monitors.max_grains_outside);
+  expect_i32("cases/max_tunnelling", r.monitors.max_tunnelling);
+  expect_i32("cases/max_below_bottom", r.monitors.max_below_bottom);
+  // The worker rank of WriteResult (0) replaced WriteRunning's (2) for case 1.
+  EXPECT_EQ(f.Read<std::int32_t>("cases/worker_rank", H5T_NATIVE_INT32), (std::vector<std::int32_t>{-1, 0, 1}));
+  EXPECT_EQ(f.Strings("cases/host"), (std::vector<std::string>{"", "host-a", "host-b"}));
+  // The state hash: full 64 bits (fill 0).
+  EXPECT_EQ(a.ReadStateHashes(), (std::vector<std::uint64_t>{0, r.state_hash, 0}));
+  // ReadColumn converts integer columns exactly where they fit a double.
+  EXPECT_EQ(a.ReadColumn("cases/steps"), (std::vector<double>{-1.0, static_cast<double>(r.steps), -1.0}));
+}
+
+TEST_F(ArchiveRoundTrip, StatusAndSummary) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  EXPECT_EQ(a.ReadStatus(), (std::vector<int>{0, 2, 3}));
+  const CaseSummary s = a.ReadSummary();
+  EXPECT_EQ(s.status, (std::vector<int>{0, 2, 3}));
+  EXPECT_EQ(s.grid_index, (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(s.replica, (std::vector<int>{0, 0, 0}));
+  EXPECT_EQ(Bits(s.delta_z_mean), Bits(std::vector<double>{kNaN, TestResult().delta_z_mean, kNaN}));
+  EXPECT_EQ(Bits(s.I), Bits(std::vector<double>{kNaN, TestResult().I, kNaN}));
+  EXPECT_EQ(s.reason, (std::vector<std::string>{"", "", kFailReason}));
+  ASSERT_EQ(s.params.size(), 3u);
+  for (int c = 0; c < kCases; ++c) EXPECT_EQ(Bits(s.params[c]), Bits(TestPlans()[c].params)) << c;
+}
+
+TEST_F(ArchiveRoundTrip, SeriesAndFlowRows) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const CaseResult r = TestResult();
+  struct Series {
+    const char* name;
+    std::vector<double> values;
+    std::size_t width;
+  };
+  std::vector<double> overlap(r.monitors.max_overlap.begin(), r.monitors.max_overlap.end());
+  std::vector<double> profile(r.profile.seconds.begin(), r.profile.seconds.end());
+  const std::vector<Series> series = {
+      {"cases/strobe_time", r.strobe_time, kPeriods},
+      {"cases/z_inside", r.z_inside, kPeriods},
+      {"cases/z_outside", r.z_outside, kPeriods},
+      {"cases/delta_z", r.delta_z, kPeriods},
+      {"cases/I_period", r.I_period, kWindow},
+      {"cases/gross_period", r.gross_period, kWindow},
+      {"cases/flow_jx", r.flow_jx, kFlowNx * kFlowNz},
+      {"cases/flow_jz", r.flow_jz, kFlowNx * kFlowNz},
+      {"cases/displacement_x", r.displacement_x, kFlowNx * kFlowNz},
+      {"cases/displacement_z", r.displacement_z, kFlowNx * kFlowNz},
+      {"cases/max_overlap", overlap, kPairClassCount},
+      {"cases/profile_s", profile, static_cast<std::size_t>(Phase::kCount)},
+  };
+  for (const Series& s : series) {
+    const std::vector<double> flat = a.ReadColumn(s.name);
+    ASSERT_EQ(flat.size(), kCases * s.width) << s.name;
+    EXPECT_EQ(Bits(Row(flat, 0, s.width)), Bits(AllNaN(s.width))) << s.name;
+    EXPECT_EQ(Bits(Row(flat, 1, s.width)), Bits(Padded(s.values, s.width))) << s.name;
+    EXPECT_EQ(Bits(Row(flat, 2, s.width)), Bits(AllNaN(s.width))) << s.name;
+  }
+  // -0.0 and a denormal survive.
+  EXPECT_EQ(Bits(a.ReadColumn("cases/z_outside")[kPeriods]), Bits(-0.0));
+  EXPECT_EQ(a.ReadColumn("cases/delta_z")[kPeriods + 1], std::numeric_limits<double>::denorm_min());
+  RawFile f(path_);
+  EXPECT_EQ(f.Dims("cases/flow_jx"), (std::vector<hsize_t>{kCases, kFlowNz, kFlowNx}));
+  EXPECT_EQ(f.Dims("cases/strobe_time"), (std::vector<hsize_t>{kCases, kPeriods}));
+}
+
+TEST_F(ArchiveRoundTrip, Snapshots) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const CaseResult r = TestResult();
+  std::vector<double> times, vessel;
+  for (const Snapshot& s : r.snapshots) {
+    times.push_back(s.time);
+    vessel.push_back(s.vessel_z);
+  }
+  const auto t = a.ReadColumn("cases/snapshot_time");
+  EXPECT_EQ(Bits(Row(t, 0, kFrames)), Bits(AllNaN(kFrames)));
+  EXPECT_EQ(Bits(Row(t, 1, kFrames)), Bits(times));
+  EXPECT_EQ(Bits(Row(t, 2, kFrames)), Bits(AllNaN(kFrames)));
+  EXPECT_EQ(Bits(Row(a.ReadColumn("cases/snapshot_vessel_z"), 1, kFrames)), Bits(vessel));
+  const std::size_t per_case = kFrames * kSubs;
+  for (const auto& [name, member] : {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
+                                     std::pair{"cases/snapshot_vx", &Snapshot::vx},
+                                     std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
+    const auto flat = a.ReadColumn(name);
+    ASSERT_EQ(flat.size(), kCases * per_case) << name;
+    std::vector<double> expected;
+    for (const Snapshot& s : r.snapshots) {
+      const auto row = Padded(s.*member, kSubs);
+      expected.insert(expected.end(), row.begin(), row.end());
+    }
+    EXPECT_EQ(Bits(Row(flat, 0, per_case)), Bits(AllNaN(per_case))) << name;
+    EXPECT_EQ(Bits(Row(flat, 1, per_case)), Bits(expected)) << name;
+    EXPECT_EQ(Bits(Row(flat, 2, per_case)), Bits(AllNaN(per_case))) << name;
+  }
+  RawFile f(path_);
+  EXPECT_EQ(f.Dims("cases/snapshot_x"), (std::vector<hsize_t>{kCases, kFrames, kSubs}));
+}
+
+TEST_F(ArchiveRoundTrip, AttemptsAndRuns) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  // ReserveRows(kAttemptCapacity + 6) with 2 rows used grew the table to 12 rows.
+  EXPECT_EQ(a.attempt_rows(), 2 + kAttemptCapacity + 6);
+  EXPECT_EQ(a.run_rows(), 2);
+  EXPECT_EQ(a.FirstFreeAttempt(), 2);
+  std::vector<std::int64_t> ids(static_cast<std::size_t>(a.attempt_rows()), -1);
+  ids[0] = kWritten;
+  ids[1] = kRunning;
+  EXPECT_EQ(a.ReadAttemptCaseIds(), ids);
+  std::vector<int> outcomes(ids.size(), -1);
+  outcomes[0] = 2;
+  outcomes[1] = 3;
+  EXPECT_EQ(a.ReadAttemptOutcomes(), outcomes);
+
+  RawFile f(path_);
+  auto run = f.Read<std::int32_t>("attempts/run", H5T_NATIVE_INT32);
+  ASSERT_EQ(run.size(), ids.size());
+  EXPECT_EQ(run[0], 0);
+  EXPECT_EQ(run[1], 1);
+  EXPECT_EQ(run[2], -1);
+  auto rank = f.Read<std::int32_t>("attempts/worker_rank", H5T_NATIVE_INT32);
+  EXPECT_EQ(rank[0], 0);
+  EXPECT_EQ(rank[5], -1);
+  auto reason = f.Strings("attempts/reason");
+  EXPECT_EQ(reason[0], "");
+  EXPECT_EQ(reason[1], kFailReason);
+  auto host = f.Strings("attempts/host");
+  EXPECT_EQ(host[0], "host-a");
+  EXPECT_EQ(host[1], "host-b");
+  EXPECT_EQ(host[2], "");
+  auto start = f.Read<double>("attempts/start_time", H5T_NATIVE_DOUBLE);
+  auto end = f.Read<double>("attempts/end_time", H5T_NATIVE_DOUBLE);
+  auto wall = f.Read<double>("attempts/wall_s", H5T_NATIVE_DOUBLE);
+  EXPECT_EQ(Bits(start[0]), Bits(kAttemptDone.start_time));
+  EXPECT_EQ(Bits(end[0]), Bits(kAttemptDone.end_time));
+  EXPECT_EQ(Bits(wall[0]), Bits(kAttemptDone.wall_s));
+  EXPECT_EQ(Bits(start[1]), Bits(kAttemptFailed.start_time));
+  EXPECT_TRUE(std::isnan(end[1]));
+  EXPECT_TRUE(std::isnan(start[7]));  // a row added by ReserveRows
+  auto write = f.Read<double>("attempts/write_s", H5T_NATIVE_DOUBLE);
+  EXPECT_EQ(Bits(write[0]), Bits(kAttemptDone.write_s));
+  EXPECT_EQ(Bits(write[1]), Bits(kAttemptFailed.write_s));  // WriteAttemptOutcome leaves it alone
+  EXPECT_TRUE(std::isnan(write[2]));
+  EXPECT_TRUE(std::isnan(write[9]));
+
+  EXPECT_EQ(f.Strings("runs/kind"), (std::vector<std::string>{"sweep", "rerun"}));
+  EXPECT_EQ(f.Strings("runs/command"), (std::vector<std::string>{kRun0.command, kRun1.command}));
+  EXPECT_EQ(f.Strings("runs/git_commit"), (std::vector<std::string>{kRun0.git_commit, kRun1.git_commit}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/start_time", H5T_NATIVE_DOUBLE)),
+            Bits(std::vector<double>{kRun0.start_time, kRun1.start_time}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/end_time", H5T_NATIVE_DOUBLE)),
+            Bits(std::vector<double>{kRun0.end_time, kRun1.end_time}));
+  EXPECT_EQ(f.Read<std::int32_t>("runs/ranks", H5T_NATIVE_INT32), (std::vector<std::int32_t>{3, 1}));
+  EXPECT_EQ(f.Read<std::int32_t>("runs/exit_code", H5T_NATIVE_INT32), (std::vector<std::int32_t>{4, -1}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/setup_s", H5T_NATIVE_DOUBLE)), Bits(std::vector<double>{kRun0.setup_s, kRun1.setup_s}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/finalise_s", H5T_NATIVE_DOUBLE)),
+            Bits(std::vector<double>{kRun0.finalise_s, kRun1.finalise_s}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/scheduler_busy_s", H5T_NATIVE_DOUBLE)),
+            Bits(std::vector<double>{kRun0.scheduler_busy_s, kRun1.scheduler_busy_s}));
+}
+
+TEST_F(ArchiveRoundTrip, Aggregates) {
+  const Archive a = Archive::OpenReadOnly(path_);
+  const std::vector<Aggregate> want = TestAggregates();
+  const std::vector<Aggregate> got = a.ReadAggregates();
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t g = 0; g < want.size(); ++g) {
+    EXPECT_EQ(Bits(got[g].delta_z_mean), Bits(want[g].delta_z_mean)) << g;
+    EXPECT_EQ(Bits(got[g].delta_z_sd), Bits(want[g].delta_z_sd)) << g;
+    EXPECT_EQ(Bits(got[g].delta_z_sem), Bits(want[g].delta_z_sem)) << g;
+    EXPECT_EQ(got[g].delta_z_n, want[g].delta_z_n) << g;
+    EXPECT_EQ(Bits(got[g].I_mean), Bits(want[g].I_mean)) << g;
+    EXPECT_EQ(Bits(got[g].I_sd), Bits(want[g].I_sd)) << g;
+    EXPECT_EQ(Bits(got[g].I_sem), Bits(want[g].I_sem)) << g;
+    EXPECT_EQ(got[g].I_n, want[g].I_n) << g;
+    EXPECT_EQ(got[g].done, want[g].done) << g;
+    EXPECT_EQ(got[g].failed, want[g].failed) << g;
+  }
+}
+
+// Every dataset in the file (found by walking it, not from the schema table)
+// carries non-empty 'units' and 'description' string attributes.
+struct VisitState {
+  std::vector<std::string> datasets;
+  std::vector<std::string> problems;
+};
+
+herr_t VisitObject(hid_t root, const char* name, const H5O_info_t* info, void* data) {
+  auto* state = static_cast<VisitState*>(data);
+  if (info->type != H5O_TYPE_DATASET) return 0;
+  state->datasets.emplace_back(name);
+  const hid_t ds = H5Dopen2(root, name, H5P_DEFAULT);
+  if (ds < 0) {
+    state->problems.push_back(std::string(name) + ": cannot open");
+    return 0;
+  }
+  for (const char* attr_name : {"units", "description"}) {
+    if (H5Aexists(ds, attr_name) <= 0) {
+      state->problems.push_back(std::string(name) + ": no '" + attr_name + "' attribute");
+      continue;
+    }
+    const hid_t attr = H5Aopen(ds, attr_name, H5P_DEFAULT);
+    const hid_t type = H5Aget_type(attr);
+    std::string value;
+    if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) > 0) {
+      state->problems.push_back(std::string(name) + ": '" + attr_name + "' is not a fixed-length string");
+    } else {
+      value.assign(H5Tget_size(type), '\0');
+      H5Aread(attr, type, value.data());
+      value.resize(std::strlen(value.c_str()));
+      if (value.empty()) state->problems.push_back(std::string(name) + ": empty '" + attr_name + "'");
+    }
+    H5Tclose(type);
+    H5Aclose(attr);
+  }
+  H5Dclose(ds);
+  return 0;
+}
+
+TEST_F(ArchiveRoundTrip, EveryDatasetHasUnitsAndDescription) {
+  RawFile f(path_);
+  ASSERT_GE(f.id(), 0);
+  VisitState state;
+  ASSERT_GE(H5Ovisit2(f.id(), H5_INDEX_NAME, H5_ITER_INC, VisitObject, &state, H5O_INFO_BASIC), 0);
+  // The schema's datasets (with snapshots) plus the two provenance texts.
+  EXPECT_GE(state.datasets.size(), 85u);
+  EXPECT_NE(std::find(state.datasets.begin(), state.datasets.end(), "cases/snapshot_vz"), state.datasets.end());
+  EXPECT_NE(std::find(state.datasets.begin(), state.datasets.end(), "provenance/campaign_text"), state.datasets.end());
+  std::string all;
+  for (const auto& p : state.problems) all += "\n  " + p;
+  EXPECT_TRUE(state.problems.empty()) << "datasets without self-description:" << all;
+}
+
+TEST_F(ArchiveRoundTrip, CreateRefusesAnExistingFile) {
+  try {
+    Archive::Create(path_, MPI_COMM_SELF, TestLayout(), TestProvenance(), TestPlans(), TestGrid());
+    FAIL() << "Create overwrote an existing archive";
+  } catch (const ArchiveError& e) {
+    EXPECT_NE(std::string(e.what()).find(path_), std::string::npos) << e.what();
+  }
+  // Still the same archive.
+  EXPECT_EQ(Archive::OpenReadOnly(path_).ReadStatus(), (std::vector<int>{0, 2, 3}));
+}
+
+// The message of the ArchiveError OpenReadOnly throws for `path` (empty if none).
+std::string OpenError(const std::string& path) {
+  try {
+    Archive::OpenReadOnly(path);
+  } catch (const ArchiveError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("not an ArchiveError: ") + e.what();
+  }
+  return "";
+}
+
+TEST(ArchiveOpen, RefusesANonHdf5File) {
+  TempDir dir;
+  const std::string path = dir.File("notes.h5");
+  std::ofstream(path) << "this is a text file, not an archive\n";
+  const std::string error = OpenError(path);
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("not HDF5"), std::string::npos) << error;
+}
+
+TEST(ArchiveOpen, RefusesAMissingFile) {
+  TempDir dir;
+  const std::string path = dir.File("missing.h5");
+  const std::string error = OpenError(path);
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(path)) << "opening read-only created the file";
+}
+
+TEST(ArchiveOpen, RefusesAForeignHdf5File) {
+  TempDir dir;
+  const std::string path = dir.File("foreign.h5");
+  {
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hsize_t dims[1] = {4};
+    const hid_t space = H5Screate_simple(1, dims, nullptr);
+    const hid_t ds = H5Dcreate2(f, "data", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const double v[4] = {1, 2, 3, 4};
+    H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  const std::string error = OpenError(path);
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("not a vibrobed archive"), std::string::npos) << error;
+}
+
+TEST(ArchiveOpen, RefusesANewerSchema) {
+  TempDir dir;
+  const std::string path = dir.File("newer.h5");
+  Archive::Create(path, MPI_COMM_SELF, TestLayout(), TestProvenance(), TestPlans(), TestGrid()).Close();
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t attr = H5Aopen(f, "schema_version", H5P_DEFAULT);
+    const std::int64_t v = 99;
+    ASSERT_GE(H5Awrite(attr, H5T_NATIVE_INT64, &v), 0);
+    H5Aclose(attr);
+    H5Fclose(f);
+  }
+  const std::string error = OpenError(path);
+  EXPECT_NE(error.find("99"), std::string::npos) << error;
+  EXPECT_NE(error.find("newer"), std::string::npos) << error;
+}
+
+TEST(ComputeAggregates, AnalyticMeanSdSemAndCounts) {
+  CaseSummary s;
+  auto add = [&](std::int64_t g, CaseStatus st, double dz, double flux) {
+    s.status.push_back(static_cast<int>(st));
+    s.grid_index.push_back(g);
+    s.replica.push_back(static_cast<int>(s.replica.size()));
+    s.delta_z_mean.push_back(dz);
+    s.I.push_back(flux);
+    s.reason.emplace_back();
+    s.params.push_back({});
+  };
+  // Grid point 0: three done replicas, one failed and one pending whose values must be ignored.
+  add(0, CaseStatus::kDone, 1.0, 10.0);
+  add(0, CaseStatus::kDone, 2.0, 20.0);
+  add(0, CaseStatus::kDone, 3.0, 60.0);
+  add(0, CaseStatus::kFailed, 100.0, 1000.0);
+  add(0, CaseStatus::kPending, 200.0, 2000.0);
+  // Grid point 1: one done replica without a finite delta z, one running.
+  add(1, CaseStatus::kDone, kNaN, 5.0);
+  add(1, CaseStatus::kRunning, 7.0, 7.0);
+  // Grid point 2: two failed.
+  add(2, CaseStatus::kFailed, 1.0, 1.0);
+  add(2, CaseStatus::kFailed, 1.0, 1.0);
+  // Grid point 3: nothing. A case with a grid index past the end is ignored.
+  add(9, CaseStatus::kDone, 1.0, 1.0);
+
+  const std::vector<Aggregate> agg = ComputeAggregates(s, 4);
+  ASSERT_EQ(agg.size(), 4u);
+  // dz {1, 2, 3}: mean 2, sd 1, sem 1/sqrt(3).  I {10, 20, 60}: mean 30, sd sqrt(700), sem sqrt(700/3).
+  EXPECT_DOUBLE_EQ(agg[0].delta_z_mean, 2.0);
+  EXPECT_DOUBLE_EQ(agg[0].delta_z_sd, 1.0);
+  EXPECT_DOUBLE_EQ(agg[0].delta_z_sem, 1.0 / std::sqrt(3.0));
+  EXPECT_EQ(agg[0].delta_z_n, 3);
+  EXPECT_DOUBLE_EQ(agg[0].I_mean, 30.0);
+  EXPECT_DOUBLE_EQ(agg[0].I_sd, std::sqrt(700.0));
+  EXPECT_DOUBLE_EQ(agg[0].I_sem, std::sqrt(700.0 / 3.0));
+  EXPECT_EQ(agg[0].I_n, 3);
+  EXPECT_EQ(agg[0].done, 3);
+  EXPECT_EQ(agg[0].failed, 1);
+
+  EXPECT_TRUE(std::isnan(agg[1].delta_z_mean));
+  EXPECT_TRUE(std::isnan(agg[1].delta_z_sd));
+  EXPECT_TRUE(std::isnan(agg[1].delta_z_sem));
+  EXPECT_EQ(agg[1].delta_z_n, 0);
+  EXPECT_DOUBLE_EQ(agg[1].I_mean, 5.0);
+  EXPECT_TRUE(std::isnan(agg[1].I_sd));  // one sample: no spread
+  EXPECT_TRUE(std::isnan(agg[1].I_sem));
+  EXPECT_EQ(agg[1].I_n, 1);
+  EXPECT_EQ(agg[1].done, 1);
+  EXPECT_EQ(agg[1].failed, 0);
+
+  EXPECT_TRUE(std::isnan(agg[2].delta_z_mean));
+  EXPECT_TRUE(std::isnan(agg[2].I_mean));
+  EXPECT_EQ(agg[2].delta_z_n, 0);
+  EXPECT_EQ(agg[2].I_n, 0);
+  EXPECT_EQ(agg[2].done, 0);
+  EXPECT_EQ(agg[2].failed, 2);
+
+  EXPECT_TRUE(std::isnan(agg[3].delta_z_mean));
+  EXPECT_EQ(agg[3].done, 0);
+  EXPECT_EQ(agg[3].failed, 0);
+}
+
+}  // namespace
+}  // namespace vibrobed::archive
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  // Listing the tests (gtest_discover_tests) needs no MPI.
+#ifdef GTEST_FLAG_GET
+  const bool listing = GTEST_FLAG_GET(list_tests);
+#else
+  const bool listing = ::testing::GTEST_FLAG(list_tests);
+#endif
+  if (listing) return RUN_ALL_TESTS();
+  boost::mpi::environment env(argc, argv);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,117 @@
+"""vibrobed run SCENE: one case, its JSON summary, its one-case archive, its input errors."""
+
+import json
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from vibrobed_app_tests import DONE, EXIT_BAD_INPUT, SCENE, sha256, status_json, vibrobed
+
+SHORT = ["--set", "run.periods=3", "--set", "run.transient_periods=1", "--set", "init.drag_time=5",
+         "--set", "init.free_settle_time=2"]
+JSON_KEYS = {"status", "reason", "steps", "wall_s", "sub_particle_steps_per_s", "monitors", "final_kinetic_energy",
+             "delta_z_mean", "delta_z_sem", "initial_delta_z", "I", "I_per_period"}
+
+
+@pytest.fixture(scope="module")
+def one_case(tmp_path_factory):
+    """One short case run with --json --out (no mpirun: run is serial)."""
+    directory = tmp_path_factory.mktemp("run")
+    out = directory / "case.h5"
+    r = vibrobed("run", SCENE, *SHORT, "--seed", 42, "--json", "--out", out, cwd=directory)
+    return r, out, directory
+
+
+def as_float(value):
+    return math.nan if value is None else float(value)
+
+
+def same_double(a, b):
+    return np.float64(a).tobytes() == np.float64(b).tobytes()
+
+
+def test_run_json_is_one_line_with_the_summary_keys(one_case):
+    r, _, _ = one_case
+    assert r.code == 0, r
+    lines = r.out.splitlines()
+    assert len(lines) == 1, r.out
+    summary = json.loads(lines[0])
+    assert JSON_KEYS <= set(summary), JSON_KEYS - set(summary)
+    assert summary["status"] == "done" and summary["reason"] == ""
+    assert summary["seed"] == 42
+    # 3 periods of T = 2 pi / 3 at dt ~ 1e-3.
+    assert summary["steps"] == 3 * round(2 * math.pi / 3 / 1e-3)
+    assert summary["wall_s"] > 0 and summary["sub_particle_steps_per_s"] > 0
+    assert summary["window_periods"] == 2
+    assert math.isfinite(summary["delta_z_mean"]) and math.isfinite(summary["initial_delta_z"])
+    assert summary["I"] >= 0 and summary["I_per_period"] == pytest.approx(summary["I"] / 2)
+    monitors = summary["monitors"]
+    assert set(monitors["max_overlap"]) == {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"}
+    assert {"max_spring_strain", "containment_activations", "max_grains_outside", "neighbour_builds"} <= set(monitors)
+
+
+def test_run_out_writes_a_one_case_archive(one_case):
+    r, out, directory = one_case
+    assert r.code == 0, r
+    summary = json.loads(r.out)
+    st = vibrobed("status", out, cwd=directory)
+    assert st.code == 0, st
+    assert "1 cases" in st.out and "(complete)" in st.out, st.out
+    s = status_json(out, directory)
+    assert s["cases"] == 1 and s["done"] == 1 and s["complete"]
+    with h5py.File(out, "r") as f:
+        c = f["cases"]
+        assert c["status"][0] == DONE
+        # The archive's row and the JSON are the same numbers, bit for bit.
+        for key in ("delta_z_mean", "delta_z_sem", "initial_delta_z", "z_outside_mean", "I", "I_per_period",
+                    "final_kinetic_energy", "dt", "wall_s", "timed_wall_s", "sub_particle_steps_per_s"):
+            assert same_double(c[key][0], as_float(summary[key])), (key, c[key][0], summary[key])
+        for key in ("steps", "settle_steps", "fail_step", "window_periods"):
+            assert int(c[key][0]) == summary[key], key
+        assert f"{int(c['state_hash'][0]):016x}" == summary["state_hash"]
+        assert int(c["seed"][0]) == 42
+        series = c["delta_z"][0]
+        assert series.shape == (3,) and np.all(np.isfinite(series))
+        # delta_z is z_inside - z_outside at every strobe, and its window mean is delta_z_mean.
+        assert np.allclose(series, c["z_inside"][0] - c["z_outside"][0], rtol=0, atol=1e-12)
+        assert np.isclose(np.mean(series[1:]), summary["delta_z_mean"], rtol=0, atol=1e-12)
+        assert same_double(f["aggregates/delta_z_mean"][0], as_float(summary["delta_z_mean"]))
+        monitors = summary["monitors"]
+        for k, name in enumerate(("c_c", "c_r", "r_r", "c_v", "r_v", "plate")):
+            assert same_double(c["max_overlap"][0][k], monitors["max_overlap"][name]), name
+        assert int(c["neighbour_builds"][0]) == monitors["neighbour_builds"]
+        assert [k.decode() for k in f["runs/kind"][()]] == ["run"]
+
+
+def test_run_out_refuses_an_existing_file(one_case):
+    _, out, directory = one_case
+    digest = sha256(out)
+    r = vibrobed("run", SCENE, *SHORT, "--out", out, cwd=directory)
+    assert r.code == EXIT_BAD_INPUT, r
+    assert "already exists" in r.err, r
+    assert sha256(out) == digest
+
+
+@pytest.mark.parametrize("override, key, reason", [
+    ("run.dtt=0.001", "run.dt", "unknown key"),                # a typo: suggests run.dt
+    ("drive.gamm=5", "drive.gamma", "unknown key"),
+    ("run.dt=0.05", "run.dt", "stability limit"),              # above the stability limit
+    ("grains.count=two", "grains.count", ""),                  # wrong type
+    ("run.periods", "run.periods", "section.key=value"),       # no '='
+])
+def test_run_bad_input_exits_2_naming_file_and_key(override, key, reason, tmp_path):
+    r = vibrobed("run", SCENE, "--set", override, "--json", "--out", tmp_path / "never.h5", cwd=tmp_path)
+    assert r.code == EXIT_BAD_INPUT, r
+    assert r.out == "", "no JSON line for a case that never ran"
+    message = r.err.strip()
+    assert str(SCENE) in message and f"'{key}" in message, message
+    assert reason in message, message
+    assert not (tmp_path / "never.h5").exists()
+
+
+def test_run_missing_scene_file(tmp_path):
+    r = vibrobed("run", tmp_path / "nope.toml", cwd=tmp_path)
+    assert r.code == EXIT_BAD_INPUT, r
+    assert "nope.toml" in r.err and "cannot open" in r.err, r
