@@ -355,10 +355,11 @@ class Execution {
     const double elapsed = Since(start_);
     const double eta = finished_cost_ > 0 ? elapsed * (remaining_cost_ - finished_cost_) / finished_cost_ : NAN;
     const std::size_t finished = done_ + failed_ + interrupted_;
-    std::fprintf(stderr, "vibrobed: %s%zu/%zu done, %zu failed, %zu running, %zu pending, elapsed %s, ETA %s\n",
+    std::fprintf(stderr, "vibrobed: %s%zu/%zu done, %zu failed, %zu running, %zu pending%s, elapsed %s, ETA %s\n",
                  final ? "finished: " : "", done_, total_, failed_, running_,
-                 total_ - finished - running_, FormatDuration(elapsed).c_str(),
-                 final ? "0s" : FormatDuration(eta).c_str());
+                 total_ - finished - running_ + interrupted_,
+                 interrupted_ ? (" (" + std::to_string(interrupted_) + " interrupted)").c_str() : "",
+                 FormatDuration(elapsed).c_str(), final ? "0s" : FormatDuration(eta).c_str());
   }
 
   void ReportCase(std::int64_t case_id, std::string_view stage, double fraction) {

@@ -56,7 +56,14 @@ class CaseRun {
     result_.seed = scene_.run.seed;
     result_.dt = world_.dt();
     try {
-      PrepareInitialState(world_, scene_.run.seed, [this](double f) { Progress("settle", f); });
+      const bool settled = PrepareInitialState(
+          world_, scene_.run.seed, [this](double f) { Progress("settle", f); },
+          [this] { return hooks_.stop_requested && hooks_.stop_requested(); });
+      if (!settled) {
+        result_.status = CaseStatus::kPending;
+        result_.reason = "interrupted while settling";
+        return Finish();
+      }
     } catch (const InitialStateError& e) {
       return Fail(e.what(), 0);
     }

@@ -96,7 +96,8 @@ VesselMotion CaseDrive(const World& world) {
   return m;
 }
 
-void PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress) {
+bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress,
+                         const std::function<bool()>& stop) {
   const SceneDef& scene = world.scene();
   const double dt = world.dt();
   const long drag_steps = StepsFor(scene.init.drag_time, dt);
@@ -113,9 +114,14 @@ void PrepareInitialState(World& world, std::uint64_t seed, const std::function<v
   world.Refresh();
 
   long done = 0;
+  bool stopped = false;
   auto run = [&](long steps) {
     constexpr long kChunk = 2000;
-    for (long s = 0; s < steps && !world.failure(); s += kChunk) {
+    for (long s = 0; s < steps && !world.failure() && !stopped; s += kChunk) {
+      if (stop && stop()) {
+        stopped = true;
+        return;
+      }
       world.Steps(std::min(kChunk, steps - s));
       done += std::min(kChunk, steps - s);
       if (progress && total > 0) progress(static_cast<double>(done) / static_cast<double>(total));
@@ -129,10 +135,12 @@ void PrepareInitialState(World& world, std::uint64_t seed, const std::function<v
     world.SetVesselMotion(PreshakeDrive(scene, world.time()));
     run(shake_steps);
   }
+  if (stopped) return false;
   world.SetBodyActive(kExtensionBody, false);
   world.SetVesselMotion(CaseDrive(world));
   world.SetTime(0.0);
   world.Refresh();
+  return true;
 }
 
 }  // namespace vibrobed

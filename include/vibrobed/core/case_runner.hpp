@@ -13,7 +13,8 @@ namespace vibrobed {
 struct CaseHooks {
   // Called now and then with the stage ("settle" or "run") and its completed fraction.
   std::function<void(std::string_view stage, double fraction)> progress;
-  // Polled once per period; true ends the case early with status pending.
+  // Polled once per period (every few thousand steps while settling); true
+  // ends the case early with status pending.
   std::function<bool()> stop_requested;
 };
 

@@ -23,8 +23,11 @@ class InitialStateError : public std::runtime_error {
 void PlaceGrainsOnLattice(World& world, std::uint64_t seed);
 
 // Runs the whole protocol; afterwards time() == 0 and the case's drive is set.
-// `progress`, if set, gets the fraction of the settling done.
-void PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress = {});
+// `progress`, if set, gets the fraction of the settling done. `stop`, if set,
+// is polled every few thousand steps; when it returns true the protocol ends
+// early and PrepareInitialState returns false.
+bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress = {},
+                         const std::function<bool()>& stop = {});
 
 // Number of settling steps PrepareInitialState takes (for progress and cost estimates).
 long SettleSteps(const World& world);
