@@ -22,6 +22,7 @@
 #include "vibrobed/campaign/build_info.hpp"
 #include "vibrobed/campaign/case_table.hpp"
 #include "vibrobed/campaign/signals.hpp"
+#include "vibrobed/campaign/test_pause.hpp"
 #include "vibrobed/campaign/where_filter.hpp"
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/initial_state.hpp"
@@ -378,6 +379,7 @@ class Execution {
     if (comm_.rank() == 0) {
       const archive::CaseSummary summary = archive_.ReadSummary();
       archive_.WriteAggregates(archive::ComputeAggregates(summary, archive_.layout().grid_points));
+      TestPause("finalise");
       const bool incomplete = std::any_of(summary.status.begin(), summary.status.end(), [](int s) {
         return s == static_cast<int>(CaseStatus::kPending) || s == static_cast<int>(CaseStatus::kRunning);
       });
@@ -570,6 +572,7 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
     {
       archive::Archive created =
           archive::Archive::Create(partial, comm, ctx.layout, prov, ctx.plans, ctx.table.grid_params);
+      TestPause("create");
       created.Close();
     }
     comm.barrier();
