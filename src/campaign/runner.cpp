@@ -481,6 +481,16 @@ std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm,
   return ctx;
 }
 
+// Resume and rerun: the archive, validated and opened, and its own campaign re-planned.
+bool OpenCampaignArchive(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx) {
+  std::string campaign_text, scene_text, name;
+  archive = OpenExisting(comm, path, lock, campaign_text, scene_text, name);
+  if (!archive) return false;
+  ctx = ContextFromArchive(comm, path, campaign_text, scene_text, *archive);
+  return ctx.has_value();
+}
+
 // Attempts left "running" by a killed job, and "done" attempts whose case never
 // committed, become interrupted: every case then has at most one done attempt.
 void RepairAttempts(archive::Archive& archive) {
@@ -590,11 +600,9 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
   return Guarded(comm, [&]() -> int {
     InstallStopSignals();
     ArchiveLock lock;
-    std::string campaign_text, scene_text, name;
-    auto archive = OpenExisting(comm, archive_path, lock, campaign_text, scene_text, name);
-    if (!archive) return kExitBadInput;
-    auto ctx = ContextFromArchive(comm, archive_path, campaign_text, scene_text, *archive);
-    if (!ctx) return kExitBadInput;
+    std::optional<archive::Archive> archive;
+    std::optional<CampaignContext> ctx;
+    if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
     const std::vector<int> status = archive->ReadStatus();
     std::vector<std::int64_t> todo;
     for (std::size_t c = 0; c < status.size(); ++c) {
@@ -615,11 +623,9 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
   return Guarded(comm, [&]() -> int {
     InstallStopSignals();
     ArchiveLock lock;
-    std::string campaign_text, scene_text, name;
-    auto archive = OpenExisting(comm, archive_path, lock, campaign_text, scene_text, name);
-    if (!archive) return kExitBadInput;
-    auto ctx = ContextFromArchive(comm, archive_path, campaign_text, scene_text, *archive);
-    if (!ctx) return kExitBadInput;
+    std::optional<archive::Archive> archive;
+    std::optional<CampaignContext> ctx;
+    if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
     const archive::CaseSummary summary = archive->ReadSummary();
     std::vector<std::string> known = {"gamma", "omega", "dc", "replica", "case", "status"};
     for (const auto& key : ctx->layout.axis_keys) {
