@@ -443,7 +443,8 @@ std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, cons
       error = fs::exists(path + ".partial", ec)
                   ? "archive '" + path + "' was never completed (its creation was interrupted): run the sweep again"
                   : "archive '" + path + "' does not exist";
-    } else if (lock.Acquire(path, error)) {
+    } else {
+      // Validate before locking, so no lock file is ever made next to a foreign file.
       try {
         archive::Archive probe = archive::Archive::OpenReadOnly(path);
         campaign_text = probe.ReadString("provenance/campaign_text");
@@ -452,6 +453,7 @@ std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, cons
       } catch (const std::exception& e) {
         error = e.what();
       }
+      if (error.empty()) lock.Acquire(path, error);
     }
   }
   if (!AgreeOk(comm, error)) return std::nullopt;
