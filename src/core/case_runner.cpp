@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
@@ -69,6 +70,7 @@ class CaseRun {
     }
     result_.settle_steps = world_.step_count();
     if (world_.failure()) return Fail("during settling: " + world_.failure()->reason, world_.failure()->step);
+    if (auto torn = TornBetweenChecks()) return Fail("during settling: " + *torn, world_.step_count());
     if (scene_.measure.delta_z) {
       const SurfaceLevels levels = MeasureSurfaceLevels(world_);
       result_.initial_delta_z = levels.delta_z;
@@ -137,6 +139,10 @@ class CaseRun {
       }
       result_.steps = world_.step_count() - step0;
       if (in_window) result_.window_periods = static_cast<int>(p - transient + 1);
+      if (auto torn = TornBetweenChecks()) {
+        Fail(*torn + " in period " + std::to_string(p), result_.steps);
+        return;
+      }
       if (scene_.measure.energy) {
         const double residual = EnergyResidual();
         result_.monitors.energy_residual = std::max(std::isnan(result_.monitors.energy_residual) ? 0.0 : result_.monitors.energy_residual, residual);
@@ -184,6 +190,16 @@ class CaseRun {
       m.max_below_bottom = std::max(m.max_below_bottom, world_.CountBelowBottom());
     }
     timer.Lap(Phase::kMeasure);
+  }
+
+  // World::CheckHealth samples the state every few steps; the force loop
+  // tracks the largest spring strain of every step (ForceMonitors). A strain
+  // beyond torn_strain that recovered between two samples still tears the grain.
+  std::optional<std::string> TornBetweenChecks() const {
+    const double strain = world_.monitors().max_spring_strain;
+    if (!(strain > scene_.run.torn_strain)) return std::nullopt;
+    return "a grain was torn apart between health checks (max spring strain " + std::to_string(strain) + " > " +
+           std::to_string(scene_.run.torn_strain) + ")";
   }
 
   double EnergyResidual() {

@@ -25,7 +25,11 @@ double MaxAngularFrequency(const SceneDef& scene) {
   return std::sqrt(omega2);
 }
 
-double StableDtLimit(const SceneDef& scene) { return 2.0 / MaxAngularFrequency(scene); }
+double StabilityBound(Integrator integrator) { return integrator == Integrator::kGear ? 1.1 : 2.0; }
+
+double StableDtLimit(const SceneDef& scene) {
+  return StabilityBound(scene.run.integrator) / MaxAngularFrequency(scene);
+}
 
 double DrivePeriod(const SceneDef& scene) { return 2.0 * std::numbers::pi / scene.drive.omega; }
 

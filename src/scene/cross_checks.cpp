@@ -31,14 +31,17 @@ std::optional<KeyProblem> CheckRun(const SceneDef& def) {
   const double dt = ActualDt(def);
   const double limit = StableDtLimit(def);
   const double allowed = def.run.max_dt_fraction * limit;
+  const double bound = StabilityBound(def.run.integrator);
+  const char* integrator = def.run.integrator == Integrator::kGear ? "Gear" : "Verlet";
   if (dt > allowed) {
     const std::string what = fmt::format("time step too large: actual dt {:.6g} (from target {:.6g})", dt, def.run.dt);
     if (def.run.max_dt_fraction == 1.0) {
-      return KeyProblem{"run.dt", fmt::format("{} exceeds the stability limit 2/omega_max = {:.6g}", what, limit)};
+      return KeyProblem{"run.dt", fmt::format("{} exceeds the {} stability limit {:g}/omega_max = {:.6g}", what, integrator,
+                                              bound, limit)};
     }
-    return KeyProblem{"run.dt", fmt::format("{} exceeds run.max_dt_fraction {:.6g} x the stability limit "
-                                            "2/omega_max {:.6g} = {:.6g}",
-                                            what, def.run.max_dt_fraction, limit, allowed)};
+    return KeyProblem{"run.dt", fmt::format("{} exceeds run.max_dt_fraction {:.6g} x the {} stability limit "
+                                            "{:g}/omega_max {:.6g} = {:.6g}",
+                                            what, def.run.max_dt_fraction, integrator, bound, limit, allowed)};
   }
   return std::nullopt;
 }

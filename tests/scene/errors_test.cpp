@@ -83,6 +83,33 @@ TEST(SceneErrors, MaxDtFractionTightensTheLimit) {
   EXPECT_TRUE(Contains(e.what(), "(default value)")) << e.what();
 }
 
+TEST(SceneErrors, MaxDtFractionMessageNamesFractionLimitAndAllowed) {
+  SceneDef def;
+  def.run.max_dt_fraction = 0.05;
+  const InputError e = CatchInputError([] { BuildText("[run]\nmax_dt_fraction = 0.05\n"); });
+  EXPECT_TRUE(Contains(e.what(), "run.max_dt_fraction 0.05 x the Verlet stability limit 2/omega_max")) << e.what();
+  EXPECT_TRUE(Contains(e.what(), G6(StableDtLimit(def)))) << e.what();
+  EXPECT_TRUE(Contains(e.what(), G6(0.05 * StableDtLimit(def)))) << e.what();
+  EXPECT_TRUE(Contains(e.what(), G6(ActualDt(def)))) << e.what();
+}
+
+// The 5-value Gear corrector is stable only up to omega dt = 1.1 (Verlet: 2):
+// dt = 0.012 is fine for Verlet but blows up the paper case with Gear
+// (docs/ACCURACY.md), so the guard refuses it and names the Gear limit.
+TEST(SceneErrors, GearHasItsOwnLowerLimit) {
+  SceneDef def;
+  def.run.integrator = Integrator::kGear;
+  def.run.dt = 0.012;
+  ASSERT_LT(StableDtLimit(def), 0.6 * 2.0 / MaxAngularFrequency(def));
+  const InputError e = CatchInputError([] { BuildText("[run]\nintegrator = \"gear\"\ndt = 0.012\n", "gear.toml"); });
+  EXPECT_EQ(e.key(), "run.dt");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_TRUE(Contains(e.what(), "exceeds the Gear stability limit 1.1/omega_max = " + G6(StableDtLimit(def))))
+      << e.what();
+  EXPECT_NO_THROW(BuildText("[run]\nintegrator = \"verlet\"\ndt = 0.012\n"));
+  EXPECT_NO_THROW(BuildText("[run]\nintegrator = \"gear\"\ndt = " + G6(0.9 * StableDtLimit(def)) + "\n"));
+}
+
 TEST(SceneErrors, DefaultValueIsBlamedWithLineZero) {
   // 1000 grains bury the default tube (top at 150).
   const InputError e = CatchInputError([] { BuildText("[grains]\ncount = 1000\n[tube]\ndc = 30\n"); });

@@ -12,7 +12,14 @@ namespace vibrobed {
 // close-packed contacts), plus the plate and containment stiffnesses.
 double MaxAngularFrequency(const SceneDef& scene);
 
-// Velocity Verlet is stable for omega_max * dt < 2.
+// Largest omega dt for which the integrator is stable on an undamped harmonic
+// oscillator: velocity Verlet 2; the 5-value Gear predictor-corrector
+// (19/120, 3/4, 1, 1/2, 1/12) 1.11 (the spectral radius of its amplification
+// matrix jumps above 1 there; docs/ACCURACY.md), rounded down to 1.1.
+double StabilityBound(Integrator integrator);
+
+// The scene's integrator is stable for omega_max * dt < StabilityBound:
+// 2 / omega_max for Verlet, 1.1 / omega_max for Gear.
 double StableDtLimit(const SceneDef& scene);
 
 // The dt actually used: T / round(T / dt_target) so strobe times fall on steps.
