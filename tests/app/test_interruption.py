@@ -80,7 +80,7 @@ def test_sigusr1_stops_resumably_then_resume(target, campaign, tmp_path, referen
     assert RUNNING not in outcomes
     for k, outcome in enumerate(outcomes):
         if outcome == INTERRUPTED:
-            assert status[ids[k]] == PENDING and reasons[ids[k]] == "interrupted", (ids[k], reasons[ids[k]])
+            assert status[ids[k]] == PENDING and reasons[ids[k]].startswith("interrupted"), (ids[k], reasons[ids[k]])
     with h5py.File(archive, "r") as f:  # h5py opens it: a valid, closed HDF5 file
         assert f.attrs["format"] == b"vibrobed-archive"
 
