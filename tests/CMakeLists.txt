@@ -11,6 +11,7 @@ if(NOT VIBROBED_CORE_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.
 endif()
 if(NOT VIBROBED_CORE_ONLY)
   add_subdirectory(tools)
+  add_subdirectory(reliability)
   # Campaigns through a real single-node Slurm: sbatch, signal, requeue, chain, rerun.
   add_test(NAME slurm_campaign COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_campaign.sh $<TARGET_FILE:vibrobed>)
   set_tests_properties(slurm_campaign PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)

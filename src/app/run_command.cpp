@@ -1,4 +1,5 @@
 // vibrobed run SCENE: one case from the command line.
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <boost/mpi/environment.hpp>
@@ -6,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 
@@ -64,7 +66,6 @@ std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
 
 void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::string& scene_text, const CaseResult& r,
                       double start, double end) {
-  boost::mpi::environment env(boost::mpi::threading::single, false);
   archive::Layout layout;
   layout.cases = 1;
   layout.grid_points = 1;
@@ -104,6 +105,23 @@ void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::str
   if (!r.snapshots.empty()) archive::WriteXdmf(path, layout, r);
 }
 
+// About how many bytes the archive of one case takes (as the sweep estimates a campaign's).
+std::uintmax_t EstimatedCaseArchiveBytes(const SceneDef& scene) {
+  const auto periods = static_cast<std::uintmax_t>(std::max<long>(1, std::lround(scene.run.periods)));
+  const FlowTracker flow(scene);
+  const std::uintmax_t cells = static_cast<std::uintmax_t>(flow.nx()) * static_cast<std::uintmax_t>(flow.nz());
+  std::uintmax_t frames = 0;
+  if (scene.measure.snapshot_every > 0) {
+    frames = (periods / static_cast<std::uintmax_t>(scene.measure.snapshot_every) + 1) *
+             std::max<std::size_t>(1, scene.measure.snapshot_phases.size());
+  }
+  const std::uintmax_t subs =
+      static_cast<std::uintmax_t>(scene.grains.count) * (scene.grains.shape == GrainShape::kPoeschel ? 5 : 1);
+  const std::uintmax_t bytes = 8 * (80 + 6 * periods + 4 * cells + 2 * frames + 4 * frames * subs) +
+                               archive::kReasonLength + archive::kHostLength;
+  return (bytes + (1u << 20)) * 11 / 10;
+}
+
 }  // namespace
 
 int RunOneCase(const RunOptions& o) {
@@ -138,6 +156,14 @@ int RunOneCase(const RunOptions& o) {
       std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n", dir.c_str());
       return campaign::kExitBadInput;
     }
+    // Refuse a full disk before the case runs, not after.
+    const std::uintmax_t needed = EstimatedCaseArchiveBytes(scene);
+    struct statvfs vfs {};
+    if (::statvfs(dir.c_str(), &vfs) == 0 && static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize < needed) {
+      std::fprintf(stderr, "vibrobed: not enough free space in '%s': the archive needs about %ju MiB, %ju MiB free\n",
+                   dir.c_str(), needed >> 20, (static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize) >> 20);
+      return campaign::kExitBadInput;
+    }
   }
   ProgressLine progress;
   CaseHooks hooks;
@@ -147,11 +173,17 @@ int RunOneCase(const RunOptions& o) {
   const double end = campaign::UnixTime();
   progress.End();
   if (o.out) {
+    boost::mpi::environment env(boost::mpi::threading::single, false);
     try {
       WriteCaseArchive(o, scene, scene_text, r, start, end);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", o.out->c_str(), e.what());
-      return campaign::kExitInternal;
+      std::error_code ec;
+      fs::remove(*o.out + ".partial", ec);
+      // HDF5 keeps a file whose closing flush failed (e.g. the disk filled up) and
+      // crashes closing it again in MPI_Finalize: leave without finalising.
+      std::fflush(nullptr);
+      std::_Exit(campaign::kExitInternal);
     }
   }
   if (o.json) {

@@ -510,9 +510,9 @@ void RepairAttempts(archive::Archive& archive) {
   }
 }
 
-int Execute(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive,
-            const std::vector<std::int64_t>& todo, const std::string& kind, const RunnerOptions& options,
-            Clock::time_point invoked) {
+int ExecuteOnce(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive,
+                const std::vector<std::int64_t>& todo, const std::string& kind, const RunnerOptions& options,
+                Clock::time_point invoked) {
   const std::int64_t run_row = archive.ReserveRows(static_cast<std::int64_t>(todo.size()) + comm.size() + 8);
   const std::int64_t first_attempt = archive.FirstFreeAttempt();
   if (comm.rank() == 0) {
@@ -527,6 +527,32 @@ int Execute(const mpi::communicator& comm, const CampaignContext& ctx, archive::
   execution.kind_ = kind;
   execution.setup_s_ = Since(invoked);
   return execution.Run(todo);
+}
+
+// Runs `body`, a part where an error may strike one rank alone (its own writes,
+// rank 0's bookkeeping, a collective step that fails on one rank only, e.g. on a
+// full disk). The other ranks would wait for that rank forever, and so would it,
+// in the archive's collective close: with more than one rank the job is aborted
+// here (exit 1), before anything is unwound; the archive then stands as after a
+// kill and resume continues it. A single rank rethrows.
+template <typename F>
+auto OrAbort(const mpi::communicator& comm, F&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    if (comm.size() == 1) throw;
+    std::fprintf(stderr, "vibrobed: rank %d: %s; aborting the job (the archive keeps its committed cases)\n",
+                 comm.rank(), e.what());
+    std::fflush(stderr);
+    comm.abort(kExitInternal);
+    throw;  // not reached
+  }
+}
+
+int Execute(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive,
+            const std::vector<std::int64_t>& todo, const std::string& kind, const RunnerOptions& options,
+            Clock::time_point invoked) {
+  return OrAbort(comm, [&] { return ExecuteOnce(comm, ctx, archive, todo, kind, options, invoked); });
 }
 
 template <typename F>
@@ -581,15 +607,15 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
                              build.git_dirty,  build.compiler,    build.mpi_version,    build.hdf5_version,
                              def.seed};
     const std::string partial = path + ".partial";
-    {
+    OrAbort(comm, [&] {
       archive::Archive created =
           archive::Archive::Create(partial, comm, ctx.layout, prov, ctx.plans, ctx.table.grid_params);
       TestPause("create");
       created.Close();
-    }
-    comm.barrier();
-    if (comm.rank() == 0) fs::rename(partial, path);
-    comm.barrier();
+      comm.barrier();
+      if (comm.rank() == 0) fs::rename(partial, path);
+      comm.barrier();
+    });
     archive::Archive archive = archive::Archive::Open(path, comm);
     std::vector<std::int64_t> todo(static_cast<std::size_t>(ctx.layout.cases));
     std::iota(todo.begin(), todo.end(), 0);
@@ -613,7 +639,7 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
       }
     }
     comm.barrier();
-    if (comm.rank() == 0) RepairAttempts(*archive);
+    if (comm.rank() == 0) OrAbort(comm, [&] { RepairAttempts(*archive); });
     comm.barrier();
     return Execute(comm, *ctx, *archive, todo, "resume", options, invoked);
   });
@@ -672,7 +698,7 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       return kExitDone;
     }
     comm.barrier();
-    if (comm.rank() == 0) {
+    if (comm.rank() == 0) OrAbort(comm, [&] {
       // The earlier attempts of these cases are superseded; their rows get overwritten.
       const std::vector<std::int64_t> ids = archive->ReadAttemptCaseIds();
       const std::vector<int> outcomes = archive->ReadAttemptOutcomes();
@@ -684,7 +710,7 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       }
       for (std::int64_t id : todo) archive->WriteStatus(id, CaseStatus::kPending, "queued for rerun");
       RepairAttempts(*archive);
-    }
+    });
     comm.barrier();
     return Execute(comm, *ctx, *archive, todo, "rerun", options, invoked);
   });

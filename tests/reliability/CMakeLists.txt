@@ -1,0 +1,37 @@
+# Reliability: bad input, broken archives, full disks, kill -9 chaos (docs/RELIABILITY.md).
+# pytest over this directory with real mpirun (Debian's python has h5py, numpy and pytest).
+# Added by tests/CMakeLists.txt inside if(NOT VIBROBED_CORE_ONLY).
+
+# The MPI settings of tools/env.sh: Open MPI refuses to run as root without them,
+# 3 ranks on 2 cores need oversubscription, and the rest keep it to loopback.
+set(VIBROBED_RELIABILITY_ENV
+    "VIBROBED=$<TARGET_FILE:vibrobed>"
+    "VIBROBED_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    OMPI_ALLOW_RUN_AS_ROOT=1
+    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1
+    OMPI_MCA_btl=self,vader,tcp
+    OMPI_MCA_btl_tcp_if_include=lo
+    OMPI_MCA_oob_tcp_if_include=lo
+    OMPI_MCA_pml=ob1)
+
+# Default suite: the bad-input corpus through the CLI, damaged/foreign/newer
+# archives, full disk and unwritable directories, and a short chaos (3 kills).
+add_test(NAME reliability
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${CMAKE_CURRENT_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(reliability PROPERTIES
+  LABELS "reliability"
+  TIMEOUT 900
+  ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
+
+# ctest -L long: 20 kill -9 of the whole job (during creation, at random moments,
+# during final aggregation), then one worker rank and rank 0 killed alone.
+add_test(NAME long.chaos
+         COMMAND /usr/bin/python3 -m pytest -q -s -p no:cacheprovider -m long ${CMAKE_CURRENT_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(long.chaos PROPERTIES
+  LABELS "long"
+  TIMEOUT 1800
+  RUN_SERIAL TRUE
+  ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
