@@ -89,13 +89,52 @@ void BM_PaperCaseEffect(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperCaseEffect)->DenseRange(kFull, kGear)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// The disc scene compared with LAMMPS: N discs, settled 10 periods, timed 5 periods.
+// The disc scene compared with LAMMPS (bench/peer_bench.py, bench/LAMMPS.md): N
+// discs, settled 10 periods, timed 5 periods. Second argument: the neighbour
+// skin in tenths (10 = the scene's default 1.0; LAMMPS runs with neighbor 3.0).
 void BM_Discs(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const SceneDef scene = scenes::Discs(n);
-  TimePeriods(state, Prepared("discs" + std::to_string(n), scene, 10), 5, false);
+  SceneDef scene = scenes::Discs(n);
+  scene.neighbour.skin = 0.1 * static_cast<double>(state.range(1));
+  TimePeriods(state, Prepared("discs" + std::to_string(n) + "/" + std::to_string(state.range(1)), scene, 10), 5, false);
 }
-BENCHMARK(BM_Discs)->Arg(1000)->Arg(4000)->Arg(16000)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Discs)
+    ->ArgsProduct({{1000, 4000, 16000}, {10, 30}})
+    ->ArgNames({"n", "skin10"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// The paper's case with its step profile: ns per sub-particle step and per
+// pair evaluation, and the share of each phase (World::profile()).
+void BM_PaperCaseProfile(benchmark::State& state) {
+  SceneDef scene = scenes::Maeno1995(5.0, 3.0, 30.0);
+  scene.neighbour.skin = 0.1 * static_cast<double>(state.range(0));
+  World world = Prepared("paper-profile" + std::to_string(state.range(0)), scene, 5);
+  const long spp = std::lround(DrivePeriod(scene) / world.dt());
+  const StepProfile before = world.profile();
+  double evaluations = 0.0;
+  long steps = 0;
+  for (auto _ : state) {
+    for (long s = 0; s < 10 * spp; ++s) {
+      world.Step();
+      evaluations += static_cast<double>(world.bonds().size() + world.neighbours().mobile().size() +
+                                         world.neighbours().wall().size() + world.neighbours().second_wall().size());
+    }
+    steps += 10 * spp;
+  }
+  const double subs = static_cast<double>(world.particles().size()) * static_cast<double>(steps);
+  double total = 0.0;
+  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) total += world.profile().seconds[k] - before.seconds[k];
+  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) {
+    state.counters[std::string("share_") + std::string(kPhaseNames[k])] =
+        (world.profile().seconds[k] - before.seconds[k]) / total;
+  }
+  state.counters["ns_per_sub_particle_step"] = benchmark::Counter(subs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair_evaluation"] =
+      benchmark::Counter(evaluations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["max_rss_MiB"] = MaxRssMiB();
+}
+BENCHMARK(BM_PaperCaseProfile)->Arg(10)->Arg(20)->ArgName("skin10")->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace vibrobed

@@ -4,6 +4,12 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "vibrobed/core/scene_checks.hpp"
 
@@ -14,7 +20,113 @@ constexpr long kHealthInterval = 50;      // steps between blow-up checks
 constexpr double kMinDistance2 = 1e-24;   // SPEC: pairs closer than 1e-12 are skipped
 
 inline int ClassOfMobilePair(std::uint8_t a, std::uint8_t b) { return a + b; }  // 0 cc, 1 cr, 2 rr
-inline int ClassOfWallPair(std::uint8_t a) { return kCentreWall + a; }
+
+// Two lanes of doubles (GCC/Clang vector extension; SSE2 on x86-64, so the
+// portable build has them). The force loops evaluate two contacts (or two
+// grains' springs) at once, one per lane: their square roots and divisions
+// share one unit, on which a two-lane operation costs about what a scalar one
+// does. Each lane does exactly the scalar arithmetic in the same order, so the
+// results do not depend on the vector width (with -ffp-contract=off a
+// -march=native build gives the same bits as the portable one).
+typedef double V2 __attribute__((vector_size(16)));
+typedef long long V2Mask __attribute__((vector_size(16)));
+inline V2 Sqrt(V2 v) {
+#if defined(__SSE2__)
+  return reinterpret_cast<V2>(_mm_sqrt_pd(reinterpret_cast<__m128d>(v)));
+#else
+  return V2{std::sqrt(v[0]), std::sqrt(v[1])};
+#endif
+}
+inline V2 Abs(V2 v) { return reinterpret_cast<V2>(reinterpret_cast<V2Mask>(v) & 0x7fffffffffffffffLL); }
+// max(m, v) per lane with std::max's rule: a NaN v leaves m.
+inline V2 Max(V2 m, V2 v) {
+#if defined(__SSE2__)
+  return reinterpret_cast<V2>(_mm_max_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
+#else
+  return m < v ? v : m;
+#endif
+}
+
+// Streaming kernels take their arrays as __restrict parameters: GCC honours
+// restrict on parameters (not on local pointers) and then vectorises them.
+
+// v += h f; x += dt v; v* = v + h f.
+void KickDrift(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z, double* __restrict vx,
+               double* __restrict vz, double* __restrict vsx, double* __restrict vsz, const double* __restrict fx,
+               const double* __restrict fz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ax = h * fx[i], az = h * fz[i];
+    const double ux = vx[i] + ax, uz = vz[i] + az;
+    vx[i] = ux;
+    vz[i] = uz;
+    x[i] += dt * ux;
+    z[i] += dt * uz;
+    vsx[i] = ux + ax;
+    vsz[i] = uz + az;
+  }
+}
+
+void Kick(std::size_t n, double h, double* __restrict vx, double* __restrict vz, const double* __restrict fx,
+          const double* __restrict fz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] += h * fx[i];
+    vz[i] += h * fz[i];
+  }
+}
+
+void AddConstant(std::size_t n, double c, double* __restrict a) {
+  for (std::size_t i = 0; i < n; ++i) a[i] += c;
+}
+
+// Largest squared displacements since the builds: relative to the common
+// shift (cx, cz) (mobile pairs), relative to the vessel's displacement dv (its
+// walls), and, if xl is given, since the lab-fixed walls' build in the lab
+// frame; also the summed displacement (for the next shift).
+struct Displacements {
+  double mobile2 = 0.0, vessel2 = 0.0, lab2 = 0.0, sum_x = 0.0, sum_z = 0.0;
+};
+template <bool kLab>
+Displacements MaxDisplacements(std::size_t n, const double* __restrict x, const double* __restrict z,
+                               const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
+                               const double* __restrict zl, double cx, double cz, double dv) {
+  // Two particles per vector, two vectors of accumulators: no serial max/sum chain.
+  V2 mob[2] = {}, ves[2] = {}, lab[2] = {}, sx[2] = {}, sz[2] = {};
+  auto vmax = [](V2 m, V2 v) { return Max(m, v); };
+  const std::size_t blocked = n - n % 4;
+  for (std::size_t i = 0; i < blocked; i += 4) {
+    for (std::size_t l = 0; l < 2; ++l) {
+      const std::size_t k = i + 2 * l;
+      const V2 px = V2{x[k], x[k + 1]}, pz = V2{z[k], z[k + 1]};
+      const V2 dx = px - V2{xb[k], xb[k + 1]};
+      const V2 dz = pz - V2{zb[k], zb[k + 1]};
+      const V2 ux = dx - cx, uz = dz - cz, wz = dz - dv;
+      mob[l] = vmax(mob[l], ux * ux + uz * uz);
+      ves[l] = vmax(ves[l], dx * dx + wz * wz);
+      sx[l] += dx;
+      sz[l] += dz;
+      if constexpr (kLab) {
+        const V2 lx = px - V2{xl[k], xl[k + 1]}, lz = pz - V2{zl[k], zl[k + 1]};
+        lab[l] = vmax(lab[l], lx * lx + lz * lz);
+      }
+    }
+  }
+  auto top = [](const V2* a) { return std::max(std::max(a[0][0], a[0][1]), std::max(a[1][0], a[1][1])); };
+  Displacements d{top(mob), top(ves), top(lab), (sx[0][0] + sx[0][1]) + (sx[1][0] + sx[1][1]),
+                  (sz[0][0] + sz[0][1]) + (sz[1][0] + sz[1][1])};
+  for (std::size_t i = blocked; i < n; ++i) {
+    const double dx = x[i] - xb[i], dz = z[i] - zb[i];
+    const double ux = dx - cx, uz = dz - cz, wz = dz - dv;
+    d.mobile2 = std::max(d.mobile2, ux * ux + uz * uz);
+    d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
+    d.sum_x += dx;
+    d.sum_z += dz;
+    if constexpr (kLab) {
+      const double lx = x[i] - xl[i], lz = z[i] - zl[i];
+      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
+    }
+  }
+  return d;
+}
 }  // namespace
 
 World::World(const SceneDef& scene) : scene_(scene) {
@@ -38,6 +150,10 @@ World::World(const SceneDef& scene) : scene_(scene) {
       p_.radius[i] = centre ? scene.grains.centre_radius : scene.grains.ring_radius;
     }
   }
+  kind_radius_ = {scene.grains.shape == GrainShape::kDisc ? scene.grains.disc_radius : scene.grains.centre_radius,
+                  scene.grains.ring_radius};
+  pair_rest_ = {kind_radius_[0] + kind_radius_[0], kind_radius_[0] + kind_radius_[1], kind_radius_[1] + kind_radius_[1]};
+  wall_rest_ = {kind_radius_[0] + scene.vessel.wall_radius, kind_radius_[1] + scene.vessel.wall_radius};
   if (scene.run.integrator == Integrator::kGear) gear_.Resize(n);
   BuildBonds();
   BuildWalls();
@@ -90,6 +206,7 @@ void World::BuildWalls() {
     }
   }
   body_active_ = {true, false, scene_.tube.enabled};
+  vessel_wall_discs_ = true;
 }
 
 void World::PlaceGrain(int grain, double cx, double cz, double theta, double vx, double vz) {
@@ -170,11 +287,12 @@ void World::Step() {
   UpdateBodies();
   timer.Lap(Phase::kIntegrate);
 
-  const Rebuild rebuild = rebuild_needed_ ? Rebuild::kAll : NeedRebuild();
-  if (rebuild == Rebuild::kAll) {
-    RebuildNeighbours();
-  } else if (rebuild == Rebuild::kLabWalls) {
-    RebuildLabWalls();
+  if (rebuild_needed_) {
+    RebuildNeighbours(true);
+  } else {
+    const int rebuild = NeedRebuild();
+    if (rebuild & kRebuildAll) RebuildNeighbours(false);
+    if (rebuild & kRebuildLabWalls) RebuildLabWalls();
   }
   timer.Lap(Phase::kNeighbours);
 
@@ -196,33 +314,12 @@ void World::Step() {
 
 // Kick-drift with f(t); the dashpots then see v* = v(t + dt/2) + dt/2 a(t).
 void World::VerletFirstHalf() {
-  const double h = 0.5 * dt_ * inv_mass_;
-  const std::size_t n = p_.size();
-  double* __restrict x = p_.x.data();
-  double* __restrict z = p_.z.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict vsx = p_.vsx.data();
-  double* __restrict vsz = p_.vsz.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fz = p_.fz.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += h * fx[i];
-    vz[i] += h * fz[i];
-    x[i] += dt_ * vx[i];
-    z[i] += dt_ * vz[i];
-    vsx[i] = vx[i] + h * fx[i];
-    vsz[i] = vz[i] + h * fz[i];
-  }
+  KickDrift(p_.size(), dt_, 0.5 * dt_ * inv_mass_, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(), p_.vsx.data(),
+            p_.vsz.data(), p_.fx.data(), p_.fz.data());
 }
 
 void World::VerletSecondHalf() {
-  const double h = 0.5 * dt_ * inv_mass_;
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    p_.vx[i] += h * p_.fx[i];
-    p_.vz[i] += h * p_.fz[i];
-  }
+  Kick(p_.size(), 0.5 * dt_ * inv_mass_, p_.vx.data(), p_.vz.data(), p_.fx.data(), p_.fz.data());
   if (scene_.measure.energy) {
     energy_.kinetic = KineticEnergy();
   }
@@ -275,56 +372,86 @@ void World::GearCorrect() {
   if (scene_.measure.energy) energy_.kinetic = KineticEnergy();
 }
 
-World::Rebuild World::NeedRebuild() const {
-  if (scene_.neighbour.method == NeighbourMethod::kBruteForce) return Rebuild::kAll;
-  const double half_skin2 = 0.25 * scene_.neighbour.skin * scene_.neighbour.skin;
-  const double dv = body_z_[kVesselBody] - vessel_z_at_build_;
-  // Pair distances do not depend on the frame, so mobile pairs and the
-  // vessel's walls use displacements in the vessel frame; the lab-fixed tube
-  // has its own list and a lab-frame criterion, so the vessel's motion does
-  // not force full rebuilds.
-  const bool lab_walls = body_active_[kTubeBody];
+int World::NeedRebuild() {
+  if (scene_.neighbour.method == NeighbourMethod::kBruteForce) return kRebuildAll;
+  // A tiny allowance for the round-off of the displacements themselves.
+  const double skin = scene_.neighbour.skin - 1e-9;
   const std::size_t n = p_.size();
-  double max_vessel = 0.0, max_lab = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p_.x[i] - x_at_build_[i];
-    const double dz = p_.z[i] - z_at_build_[i] - dv;
-    max_vessel = std::max(max_vessel, dx * dx + dz * dz);
-  }
-  if (max_vessel > half_skin2) return Rebuild::kAll;
-  if (lab_walls) {
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict xb = x_at_build_.data();
+  const double* __restrict zb = z_at_build_.data();
+  // Mobile pairs: with u_i = d_i - c for any common vector c (d_i the
+  // displacement since the build), |d_i - d_j| <= |u_i| + |u_j|, so no pair can
+  // come into contact unseen while the two largest |u| sum to less than the
+  // skin. c is the mean displacement of the previous check.
+  // The vessel's walls (vessel frame): a disc at rest in that frame, so each
+  // sub-particle may move a full skin relative to the vessel.
+  const double cx = shift_x_, cz = shift_z_;
+  const bool lab_walls = body_active_[kTubeBody];
+  const double dv = body_z_[kVesselBody] - vessel_z_at_build_;
+  const Displacements disp =
+      lab_walls ? MaxDisplacements<true>(n, x, z, xb, zb, x_at_lab_build_.data(), z_at_lab_build_.data(), cx, cz, dv)
+                : MaxDisplacements<false>(n, x, z, xb, zb, nullptr, nullptr, cx, cz, dv);
+  const double inv_n = n > 0 ? 1.0 / static_cast<double>(n) : 0.0;
+  shift_x_ = disp.sum_x * inv_n;
+  shift_z_ = disp.sum_z * inv_n;
+  const double max_mobile2 = disp.mobile2, max_vessel2 = disp.vessel2;
+  int rebuild = kRebuildNone;
+  const bool vessel_walls = vessel_wall_discs_ && (body_active_[kVesselBody] || body_active_[kExtensionBody]);
+  if (vessel_walls && std::sqrt(max_vessel2) >= skin) rebuild = kRebuildAll;
+  if (rebuild == kRebuildNone && 2.0 * std::sqrt(max_mobile2) >= skin) {
+    // Close to the limit: the exact sum of the two largest.
+    double first = 0.0, second = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double dx = p_.x[i] - x_at_lab_build_[i];
-      const double dz = p_.z[i] - z_at_lab_build_[i];
-      max_lab = std::max(max_lab, dx * dx + dz * dz);
+      const double ux = x[i] - xb[i] - cx, uz = z[i] - zb[i] - cz;
+      const double u2 = ux * ux + uz * uz;
+      if (u2 > second) {
+        if (u2 > first) {
+          second = first;
+          first = u2;
+        } else {
+          second = u2;
+        }
+      }
     }
-    if (max_lab > half_skin2) return Rebuild::kLabWalls;
+    if (std::sqrt(first) + std::sqrt(second) >= skin) rebuild = kRebuildAll;
   }
-  return Rebuild::kNone;
+  // The lab-fixed tube has its own list and a lab-frame criterion (a full
+  // skin), so the vessel's motion does not force full rebuilds.
+  if (lab_walls && std::sqrt(disp.lab2) >= skin) rebuild |= kRebuildLabWalls;
+  return rebuild;
 }
 
-void World::RebuildNeighbours() {
-  std::vector<double> offsets(body_z_.begin(), body_z_.end());
+void World::RebuildNeighbours(bool lab_too) {
+  offsets_.assign(body_z_.begin(), body_z_.end());
   if (scene_.neighbour.method == NeighbourMethod::kBruteForce) {
-    std::vector<bool> active(body_active_.begin(), body_active_.end());
-    neighbours_.BuildBruteForce(p_, walls_, offsets, active, scene_.vessel.wall_radius, scene_.neighbour.skin);
+    select_active_.assign(body_active_.begin(), body_active_.end());
+    neighbours_.BuildBruteForce(p_, walls_, offsets_, select_active_, scene_.vessel.wall_radius, scene_.neighbour.skin);
   } else {
-    std::vector<bool> moving(kBodyCount);
-    for (int b = 0; b < kBodyCount; ++b) moving[b] = body_active_[b] && body_moves_[b];
-    neighbours_.Build(p_, walls_, offsets, moving, scene_.vessel.wall_radius, scene_.neighbour.skin);
-    RebuildLabWalls();
+    select_moving_.resize(kBodyCount);
+    for (int b = 0; b < kBodyCount; ++b) select_moving_[b] = body_active_[b] && body_moves_[b];
+    neighbours_.Build(p_, walls_, offsets_, select_moving_, scene_.vessel.wall_radius, scene_.neighbour.skin);
+    if (lab_too) RebuildLabWalls();
   }
   x_at_build_ = p_.x;
   z_at_build_ = p_.z;
   vessel_z_at_build_ = body_z_[kVesselBody];
+  shift_x_ = shift_z_ = 0.0;
   rebuild_needed_ = false;
 }
 
 void World::RebuildLabWalls() {
-  std::vector<double> offsets(body_z_.begin(), body_z_.end());
-  std::vector<bool> fixed(kBodyCount);
-  for (int b = 0; b < kBodyCount; ++b) fixed[b] = body_active_[b] && !body_moves_[b];
-  neighbours_.BuildSecondWalls(p_, walls_, offsets, fixed, scene_.vessel.wall_radius, scene_.neighbour.skin);
+  offsets_.assign(body_z_.begin(), body_z_.end());
+  select_fixed_.resize(kBodyCount);
+  bool any = false;
+  for (int b = 0; b < kBodyCount; ++b) {
+    select_fixed_[b] = body_active_[b] && !body_moves_[b];
+    any |= select_fixed_[b];
+  }
+  if (any || neighbours_.second_wall().size() > 0) {
+    neighbours_.BuildSecondWalls(p_, walls_, offsets_, select_fixed_, scene_.vessel.wall_radius, scene_.neighbour.skin);
+  }
   x_at_lab_build_ = p_.x;
   z_at_lab_build_ = p_.z;
 }
@@ -343,115 +470,272 @@ void World::ComputeForces(PhaseTimer& timer) {
   }
 }
 
-template <bool kEnergy, bool kMonitor>
-void World::WallContacts(const PairList& wall_pairs, double& elastic, double& lost, double& gained, double& wall_fz) {
+// Internal springs of every grain with the fixed pattern of BuildBonds: the
+// four centre-ring springs and the four adjacent ring-ring springs. The
+// springs are the first forces of a step, so the grain's sums are stored, not added.
+template <bool kEnergy>
+void World::BondForces(ForceSums& sums) {
+  const double arm = scene_.grains.centre_radius + scene_.grains.ring_radius;
+  const double rest_axial = arm, rest_rim = std::numbers::sqrt2 * arm;
+  const double k = bond_law_.k, gamma = bond_law_.gamma;
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
   const double* __restrict x = p_.x.data();
   const double* __restrict z = p_.z.data();
   const double* __restrict vx = p_.vsx.data();
   const double* __restrict vz = p_.vsz.data();
-  const double* __restrict radius = p_.radius.data();
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fz = p_.fz.data();
-  const double wall_r = scene_.vessel.wall_radius;
-  for (std::size_t q = 0; q < wall_pairs.size(); ++q) {
-    const int i = wall_pairs.i[q], w = wall_pairs.j[q];
-    const int body = walls_.body[w];
-    const double wvz = body_vz_[body];
-    const double dx = walls_.x[w] - x[i], dz = walls_.z[w] + body_z_[body] - z[i];
-    const double rest = radius[i] + wall_r;
-    const double d2 = dx * dx + dz * dz;
-    if (d2 >= rest * rest || d2 < kMinDistance2) continue;
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, nz = dz / d;
-    const double stretch = d - rest;
-    const double vn = (0.0 - vx[i]) * nx + (wvz - vz[i]) * nz;
-    const double f = contact_law_.Evaluate(stretch, vn);
-    fx[i] += f * nx;
-    fz[i] += f * nz;
-    wall_fz += f * nz;
-    if constexpr (kEnergy) {
-      elastic += contact_law_.Energy(stretch);
-      lost += (f - contact_law_.k * stretch) * vn;
-      gained += f * nz * wvz;
+  // Two grains per iteration, one in each lane (the last one of an odd count
+  // in both lanes, lane 0 kept).
+  V2 max_axial = {0.0, 0.0}, max_rim = {0.0, 0.0}, elastic = {0.0, 0.0}, lost = {0.0, 0.0};
+  for (int g = 0; g < grain_count_; g += 2) {
+    const std::size_t b0 = static_cast<std::size_t>(g) * kPoeschelSubParticles;
+    const bool pair = g + 1 < grain_count_;
+    const std::size_t b1 = pair ? b0 + kPoeschelSubParticles : b0;
+    V2 px[5], pz[5], qx[5], qz[5], ax[5], az[5];
+    V2 e_here = {0.0, 0.0}, l_here = {0.0, 0.0};
+    for (int s = 0; s < 5; ++s) {
+      px[s] = V2{x[b0 + s], x[b1 + s]};
+      pz[s] = V2{z[b0 + s], z[b1 + s]};
+      qx[s] = V2{vx[b0 + s], vx[b1 + s]};
+      qz[s] = V2{vz[b0 + s], vz[b1 + s]};
+      ax[s] = V2{0.0, 0.0};
+      az[s] = V2{0.0, 0.0};
     }
-    if constexpr (kMonitor) {
-      double& m = monitors_.max_overlap[ClassOfWallPair(p_.kind[i])];
-      m = std::max(m, -stretch);
+    // One spring in both lanes; returns |stretch|. kGuarded: a degenerate
+    // spring (d < 1e-12) is skipped and returns 0; unguarded, a degenerate
+    // spring only raises `degenerate` (the pair of grains is then redone guarded).
+    V2Mask degenerate = {0, 0};
+    auto spring = [&]<bool kGuarded>(int a, int b, double rest) {
+      const V2 dx = px[b] - px[a], dz = pz[b] - pz[a];
+      const V2 d2 = dx * dx + dz * dz;
+      const V2Mask live = d2 >= kMinDistance2;
+      if constexpr (!kGuarded) degenerate |= ~live & (d2 < kMinDistance2);
+      const V2 d = Sqrt(kGuarded ? (live ? d2 : V2{1.0, 1.0}) : d2);
+      const V2 inv = 1.0 / d;
+      const V2 nx = dx * inv, nz = dz * inv;
+      const V2 stretch = d - rest;
+      const V2 vn = (qx[b] - qx[a]) * nx + (qz[b] - qz[a]) * nz;
+      V2 f = k * stretch + gamma * vn;
+      if constexpr (kGuarded) f = live ? f : V2{0.0, 0.0};
+      const V2 fxs = f * nx, fzs = f * nz;
+      ax[a] += fxs;
+      az[a] += fzs;
+      ax[b] -= fxs;
+      az[b] -= fzs;
+      if constexpr (kEnergy) {
+        const V2 e = 0.5 * k * stretch * stretch, l = (f - k * stretch) * vn;
+        e_here += kGuarded ? (live ? e : V2{0.0, 0.0}) : e;
+        l_here += kGuarded ? (live ? l : V2{0.0, 0.0}) : l;
+      }
+      return kGuarded ? (live ? Abs(stretch) : V2{0.0, 0.0}) : Abs(stretch);
+    };
+    auto all_springs = [&]<bool kGuarded>() {
+      const V2 s1 = spring.template operator()<kGuarded>(0, 1, rest_axial);
+      const V2 s2 = spring.template operator()<kGuarded>(0, 2, rest_axial);
+      const V2 s3 = spring.template operator()<kGuarded>(0, 3, rest_axial);
+      const V2 s4 = spring.template operator()<kGuarded>(0, 4, rest_axial);
+      const V2 r1 = spring.template operator()<kGuarded>(1, 2, rest_rim);
+      const V2 r2 = spring.template operator()<kGuarded>(2, 3, rest_rim);
+      const V2 r3 = spring.template operator()<kGuarded>(3, 4, rest_rim);
+      const V2 r4 = spring.template operator()<kGuarded>(4, 1, rest_rim);
+      return std::pair{Max(Max(s1, s2), Max(s3, s4)), Max(Max(r1, r2), Max(r3, r4))};
+    };
+    auto [axial, rim] = all_springs.template operator()<false>();
+    if (degenerate[0] | degenerate[1]) {  // practically never: start again with the guard
+      for (int s = 0; s < 5; ++s) ax[s] = az[s] = V2{0.0, 0.0};
+      e_here = l_here = V2{0.0, 0.0};
+      std::tie(axial, rim) = all_springs.template operator()<true>();
+    }
+    max_axial = Max(max_axial, axial);
+    max_rim = Max(max_rim, rim);
+    for (int s = 0; s < 5; ++s) {
+      fx[b0 + s] = ax[s][0];
+      fz[b0 + s] = az[s][0];
+    }
+    if (pair) {
+      for (int s = 0; s < 5; ++s) {
+        fx[b1 + s] = ax[s][1];
+        fz[b1 + s] = az[s][1];
+      }
+    } else {
+      e_here[1] = 0.0;  // the duplicated lane counts once
+      l_here[1] = 0.0;
+    }
+    if constexpr (kEnergy) {
+      elastic += e_here;
+      lost += l_here;
     }
   }
+  // Division by a positive constant is monotone, so max(|s|) / l = max(|s| / l).
+  const double axial = std::max(max_axial[0], max_axial[1]), rim = std::max(max_rim[0], max_rim[1]);
+  monitors_.max_spring_strain = std::max(monitors_.max_spring_strain, std::max(axial / rest_axial, rim / rest_rim));
+  if constexpr (kEnergy) {
+    sums.elastic += elastic[0] + elastic[1];
+    sums.lost += lost[0] + lost[1];
+  }
+}
 
+// Grain-grain contacts of one pair class (one rest length). First the listed
+// pairs in contact are picked out without a branch, then their forces are
+// evaluated and added.
+template <bool kEnergy, bool kMonitor>
+void World::PairForces(const PairList& pairs, int pair_class, double rest, ForceSums& sums) {
+  const std::size_t begin = pairs.ClassBegin(pair_class), end = pairs.ClassEnd(pair_class);
+  if (begin == end) return;
+  const std::int32_t* __restrict pa = pairs.i.data() + begin;
+  const std::int32_t* __restrict pb = pairs.j.data() + begin;
+  const std::size_t m = end - begin;
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vsx.data();
+  const double* __restrict vz = p_.vsz.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
+  if (contact_.size() < m) contact_.resize(m);
+  std::int32_t* __restrict contact = contact_.data();
+  const double rest2 = rest * rest;
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::size_t a = static_cast<std::size_t>(pa[q]), b = static_cast<std::size_t>(pb[q]);
+    const double dx = x[b] - x[a], dz = z[b] - z[a];
+    const double d2 = dx * dx + dz * dz;
+    contact[count] = static_cast<std::int32_t>(q);
+    count += (d2 < rest2) & (d2 >= kMinDistance2);
+  }
+  const double k = contact_law_.k, gamma = contact_law_.gamma;
+  const bool clip = contact_law_.clip_tensile;
+  double max_overlap = 0.0, elastic = 0.0, lost = 0.0;
+  V2 overlap2 = {0.0, 0.0};
+  // Adds the force f n on a from b (and its opposite on b), in contact order.
+  auto apply = [&](std::size_t a, std::size_t b, double f, double nx, double nz, double stretch, double vn) {
+    const double fxq = f * nx, fzq = f * nz;
+    fx[a] += fxq;
+    fz[a] += fzq;
+    fx[b] -= fxq;
+    fz[b] -= fzq;
+    if constexpr (kEnergy) {
+      elastic += 0.5 * k * stretch * stretch;
+      lost += (f - k * stretch) * vn;
+    }
+  };
+  std::size_t c = 0;
+  for (; c + 2 <= count; c += 2) {
+    const std::size_t q0 = static_cast<std::size_t>(contact[c]), q1 = static_cast<std::size_t>(contact[c + 1]);
+    const std::size_t a0 = static_cast<std::size_t>(pa[q0]), b0 = static_cast<std::size_t>(pb[q0]);
+    const std::size_t a1 = static_cast<std::size_t>(pa[q1]), b1 = static_cast<std::size_t>(pb[q1]);
+    const V2 dx = V2{x[b0], x[b1]} - V2{x[a0], x[a1]};
+    const V2 dz = V2{z[b0], z[b1]} - V2{z[a0], z[a1]};
+    const V2 d = Sqrt(dx * dx + dz * dz);
+    const V2 inv = 1.0 / d;
+    const V2 nx = dx * inv, nz = dz * inv;
+    const V2 stretch = d - rest;
+    const V2 vn = (V2{vx[b0], vx[b1]} - V2{vx[a0], vx[a1]}) * nx + (V2{vz[b0], vz[b1]} - V2{vz[a0], vz[a1]}) * nz;
+    V2 f = k * stretch + gamma * vn;
+    if (clip) f = V2{std::min(f[0], 0.0), std::min(f[1], 0.0)};
+    apply(a0, b0, f[0], nx[0], nz[0], stretch[0], vn[0]);
+    apply(a1, b1, f[1], nx[1], nz[1], stretch[1], vn[1]);
+    if constexpr (kMonitor) overlap2 = overlap2 < -stretch ? -stretch : overlap2;
+  }
+  if (c < count) {
+    const std::size_t q = static_cast<std::size_t>(contact[c]);
+    const std::size_t a = static_cast<std::size_t>(pa[q]), b = static_cast<std::size_t>(pb[q]);
+    const double dx = x[b] - x[a], dz = z[b] - z[a];
+    const double d = std::sqrt(dx * dx + dz * dz);
+    const double inv = 1.0 / d;
+    const double nx = dx * inv, nz = dz * inv;
+    const double stretch = d - rest;
+    const double vn = (vx[b] - vx[a]) * nx + (vz[b] - vz[a]) * nz;
+    double f = k * stretch + gamma * vn;
+    if (clip) f = std::min(f, 0.0);
+    apply(a, b, f, nx, nz, stretch, vn);
+    if constexpr (kMonitor) max_overlap = std::max(max_overlap, -stretch);
+  }
+  max_overlap = std::max(max_overlap, std::max(overlap2[0], overlap2[1]));
+  if constexpr (kMonitor) {
+    double& mo = monitors_.max_overlap[ClassOfMobilePair(static_cast<std::uint8_t>(pair_class), 0)];
+    mo = std::max(mo, max_overlap);
+  }
+  if constexpr (kEnergy) {
+    sums.elastic += elastic;
+    sums.lost += lost;
+  }
+}
+
+// Grain-wall contacts: the same law, with the wall disc's prescribed velocity.
+template <bool kEnergy, bool kMonitor>
+void World::WallContacts(const PairList& wall_pairs, ForceSums& sums) {
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vsx.data();
+  const double* __restrict vz = p_.vsz.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
+  const double k = contact_law_.k;
+  for (int cls = 0; cls < 2; ++cls) {
+    const double rest = wall_rest_[cls], rest2 = rest * rest;
+    double max_overlap = 0.0;
+    for (std::size_t q = wall_pairs.ClassBegin(cls); q < wall_pairs.ClassEnd(cls); ++q) {
+      const int i = wall_pairs.i[q], w = wall_pairs.j[q];
+      const int body = walls_.body[w];
+      const double wvz = body_vz_[body];
+      const double dx = walls_.x[w] - x[i], dz = walls_.z[w] + body_z_[body] - z[i];
+      const double d2 = dx * dx + dz * dz;
+      if (d2 >= rest2 || d2 < kMinDistance2) continue;
+      const double d = std::sqrt(d2);
+      const double nx = dx / d, nz = dz / d;
+      const double stretch = d - rest;
+      const double vn = (0.0 - vx[i]) * nx + (wvz - vz[i]) * nz;
+      const double f = contact_law_.Evaluate(stretch, vn);
+      fx[i] += f * nx;
+      fz[i] += f * nz;
+      sums.wall_fz += f * nz;
+      if constexpr (kEnergy) {
+        sums.elastic += contact_law_.Energy(stretch);
+        sums.lost += (f - k * stretch) * vn;
+        sums.gained += f * nz * wvz;
+      }
+      if constexpr (kMonitor) max_overlap = std::max(max_overlap, -stretch);
+    }
+    if constexpr (kMonitor) {
+      double& mo = monitors_.max_overlap[kCentreWall + cls];
+      mo = std::max(mo, max_overlap);
+    }
+  }
 }
 
 template <bool kEnergy, bool kMonitor>
 void World::ComputeForcesImpl(PhaseTimer& timer) {
   const std::size_t n = p_.size();
-  std::fill(p_.fx.begin(), p_.fx.end(), 0.0);
-  std::fill(p_.fz.begin(), p_.fz.end(), 0.0);
   double* __restrict fx = p_.fx.data();
   double* __restrict fz = p_.fz.data();
   const double* __restrict x = p_.x.data();
   const double* __restrict z = p_.z.data();
   const double* __restrict vx = p_.vsx.data();
   const double* __restrict vz = p_.vsz.data();
-  double elastic = 0.0, lost = 0.0, gained = 0.0, wall_fz = 0.0;
+  const double* __restrict radius = p_.radius.data();
+  ForceSums sums;
 
-  // Internal springs: always on, never clipped.
-  double max_strain = monitors_.max_spring_strain;
-  for (std::size_t b = 0; b < bonds_.size(); ++b) {
-    const int i = bonds_.i[b], j = bonds_.j[b];
-    const double dx = x[j] - x[i], dz = z[j] - z[i];
-    const double d2 = dx * dx + dz * dz;
-    if (d2 < kMinDistance2) continue;
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, nz = dz / d;
-    const double stretch = d - bonds_.rest[b];
-    const double vn = (vx[j] - vx[i]) * nx + (vz[j] - vz[i]) * nz;
-    const double f = bond_law_.Evaluate(stretch, vn);
-    fx[i] += f * nx;
-    fz[i] += f * nz;
-    fx[j] -= f * nx;
-    fz[j] -= f * nz;
-    max_strain = std::max(max_strain, std::abs(stretch) / bonds_.rest[b]);
-    if constexpr (kEnergy) {
-      elastic += bond_law_.Energy(stretch);
-      lost += (f - bond_law_.k * stretch) * vn;
-    }
+  // Internal springs: always on, never clipped. They store the first forces.
+  if (per_grain_ == kPoeschelSubParticles) {
+    BondForces<kEnergy>(sums);
+  } else {
+    std::fill(p_.fx.begin(), p_.fx.end(), 0.0);
+    std::fill(p_.fz.begin(), p_.fz.end(), 0.0);
   }
-  monitors_.max_spring_strain = max_strain;
   timer.Lap(Phase::kBonds);
 
-  // Grain-grain contacts.
+  // Grain-grain contacts, one kernel per pair class.
   const PairList& pairs = neighbours_.mobile();
-  const double* __restrict radius = p_.radius.data();
-  for (std::size_t q = 0; q < pairs.size(); ++q) {
-    const int i = pairs.i[q], j = pairs.j[q];
-    const double dx = x[j] - x[i], dz = z[j] - z[i];
-    const double rest = radius[i] + radius[j];
-    const double d2 = dx * dx + dz * dz;
-    if (d2 >= rest * rest || d2 < kMinDistance2) continue;
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, nz = dz / d;
-    const double stretch = d - rest;
-    const double vn = (vx[j] - vx[i]) * nx + (vz[j] - vz[i]) * nz;
-    const double f = contact_law_.Evaluate(stretch, vn);
-    fx[i] += f * nx;
-    fz[i] += f * nz;
-    fx[j] -= f * nx;
-    fz[j] -= f * nz;
-    if constexpr (kEnergy) {
-      elastic += contact_law_.Energy(stretch);
-      lost += (f - contact_law_.k * stretch) * vn;
-    }
-    if constexpr (kMonitor) {
-      double& m = monitors_.max_overlap[ClassOfMobilePair(p_.kind[i], p_.kind[j])];
-      m = std::max(m, -stretch);
-    }
-  }
+  for (int cls = 0; cls < 3; ++cls) PairForces<kEnergy, kMonitor>(pairs, cls, pair_rest_[cls], sums);
   timer.Lap(Phase::kPairs);
 
   // Grain-wall contacts: the same law, with the wall disc's prescribed velocity.
-  WallContacts<kEnergy, kMonitor>(neighbours_.wall(), elastic, lost, gained, wall_fz);
-  WallContacts<kEnergy, kMonitor>(neighbours_.second_wall(), elastic, lost, gained, wall_fz);
+  WallContacts<kEnergy, kMonitor>(neighbours_.wall(), sums);
+  WallContacts<kEnergy, kMonitor>(neighbours_.second_wall(), sums);
+  double& elastic = sums.elastic;
+  double& lost = sums.lost;
+  double& gained = sums.gained;
+  double& wall_fz = sums.wall_fz;
 
   const double vessel_z = body_z_[kVesselBody];
   const double vessel_vz = body_vz_[kVesselBody];
@@ -542,7 +826,7 @@ void World::ComputeForcesImpl(PhaseTimer& timer) {
   double gravity_energy = 0.0;
   if (scene_.gravity.enabled) {
     const double weight = scene_.grains.sub_mass * scene_.gravity.g;
-    for (std::size_t i = 0; i < n; ++i) fz[i] -= weight;
+    AddConstant(n, -weight, fz);
     if constexpr (kEnergy) {
       for (std::size_t i = 0; i < n; ++i) gravity_energy += weight * z[i];
     }

@@ -105,12 +105,23 @@ class World {
   void BuildWalls();
   void BuildBonds();
   void UpdateBodies();
-  enum class Rebuild { kNone, kLabWalls, kAll };
-  Rebuild NeedRebuild() const;
-  void RebuildNeighbours();
+  // Which lists the displacement criteria ask to rebuild (bit flags).
+  enum RebuildFlags : int { kRebuildNone = 0, kRebuildLabWalls = 1, kRebuildAll = 2 };
+  int NeedRebuild();
+  // Rebuilds the mobile list and the vessel's wall list; with `lab_too` also
+  // the lab-fixed walls' list.
+  void RebuildNeighbours(bool lab_too = true);
   void RebuildLabWalls();
+  // Sums a force evaluation gathers besides the forces themselves.
+  struct ForceSums {
+    double elastic = 0.0, lost = 0.0, gained = 0.0, wall_fz = 0.0;
+  };
+  template <bool kEnergy>
+  void BondForces(ForceSums& sums);
   template <bool kEnergy, bool kMonitor>
-  void WallContacts(const PairList& pairs, double& elastic, double& lost, double& gained, double& wall_fz);
+  void PairForces(const PairList& pairs, int pair_class, double rest, ForceSums& sums);
+  template <bool kEnergy, bool kMonitor>
+  void WallContacts(const PairList& pairs, ForceSums& sums);
   void ComputeForces(PhaseTimer& timer);
   template <bool kEnergy, bool kMonitor>
   void ComputeForcesImpl(PhaseTimer& timer);
@@ -142,12 +153,25 @@ class World {
   SpringDashpot contact_law_;
 
   NeighbourList neighbours_;
-  // Positions at the last full build (vessel frame criterion) and at the last
-  // build of the lab-fixed walls' list (lab frame criterion).
+  // Positions at the last full build (mobile pairs and the vessel's walls)
+  // and at the last build of the lab-fixed walls' list (lab frame criterion).
   std::vector<double> x_at_build_, z_at_build_;
   std::vector<double> x_at_lab_build_, z_at_lab_build_;
   double vessel_z_at_build_ = 0.0;
+  // Common displacement subtracted in the mobile-pair criterion (the mean
+  // displacement seen by the previous check; any common vector is valid).
+  double shift_x_ = 0.0, shift_z_ = 0.0;
   bool rebuild_needed_ = true;
+  // Radius of each sub-particle kind (centre or disc, ring), rest length of
+  // each mobile pair class and of each wall pair class.
+  std::array<double, 2> kind_radius_{};
+  std::array<double, 3> pair_rest_{};
+  std::array<double, 2> wall_rest_{};
+  bool vessel_wall_discs_ = false;  // the scene has disc walls moving with the vessel
+  // Scratch of the force loops and the list builds, reused every step.
+  std::vector<std::int32_t> contact_;
+  std::vector<double> offsets_;
+  std::vector<bool> select_moving_, select_fixed_, select_active_;
 
   StepProfile profile_;
   EnergyAccount energy_;
