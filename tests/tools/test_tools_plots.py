@@ -24,6 +24,41 @@ TOOLS = ["plot_delta_z.py", "plot_flow.py", "plot_series.py", "plot_snapshot.py"
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+
+def session_pids(sid):
+    """Live processes of session `sid`: mpirun's and its ranks' (Open MPI gives each rank its own process group)."""
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as stat_file:
+                stat = stat_file.read()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if int(fields[3]) == sid and fields[0] != "Z":
+            pids.append(int(entry))
+    return pids
+
+
+def kill_session(proc, timeout=30):
+    """kill -9 of the whole job started in its own session, then wait until every rank is gone,
+    so that no rank commits another case after the kill."""
+    deadline = time.time() + timeout
+    while True:
+        pids = session_pids(proc.pid)
+        if not pids:
+            break
+        for pid in pids:
+            try:
+                os.killpg(os.getpgid(pid), signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        assert time.time() < deadline, f"processes of session {proc.pid} still alive after SIGKILL"
+        time.sleep(0.05)
+    proc.wait(timeout=timeout)
+
 def assert_png(path, min_bytes=15_000):
     p = Path(path)
     assert p.is_file(), p
@@ -260,14 +295,11 @@ def test_killed_sweep_then_resume(vibrobed, work):
                         done = int(np.count_nonzero(f["cases/status"][:] == 2))
                 except (OSError, KeyError):
                     pass
-        os.killpg(proc.pid, signal.SIGKILL)  # mpirun and its ranks: the session started above
-        proc.wait(timeout=60)
+        kill_session(proc)  # mpirun and every rank (each rank has its own process group)
     finally:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=60)
+            kill_session(proc)
         log.close()
-    time.sleep(0.5)
 
     with va.open_archive(str(out)) as a:
         assert a.partial, a.counts
