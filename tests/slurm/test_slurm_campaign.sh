@@ -14,7 +14,7 @@
 #      a dependent follow-up job resumes; bitwise equal to the archive of 1
 #   4. a campaign with a forced failure: rerun.sbatch --failed is recorded and the
 #      case still fails; rerun.sbatch --case on done cases reproduces them bitwise
-#   5. rerun.sbatch --where interrupted by USR1: requeued, the next run resumes (not
+#   5. rerun.sbatch --where 'gamma == 5' on the slow archive interrupted by USR1: requeued, the next run resumes (not
 #      a second rerun); the cases are reproduced bitwise
 # Checks look at what the jobs wrote (logs, archives), never only at job states.
 # Last line: "N passed, N failed"; exit status non-zero on any failure. Needs root.
@@ -430,18 +430,20 @@ fi
 check "rerun --case: status still 6 done, 2 failed" is_complete "$OUT/fail.h5" 6 2
 
 # ------------------------------------ 5. interrupted rerun, requeue, resume ---
-echo "== 5. rerun.sbatch --where 'status == done' interrupted by USR1: requeued, resumed (sbatch -n 1)"
-cp "$OUT/fail.h5" "$OUT/fail-before-rerun.h5"
+echo "== 5. rerun.sbatch --where 'gamma == 5' interrupted by USR1: requeued, resumed (sbatch -n 1)"
+# The slow archive of part 2: its 4 cases at gamma 5 take several seconds each,
+# so a signal sent after the first one is done always finds cases left.
+cp "$OUT/slow.h5" "$OUT/slow-before-rerun.h5"
 t=$SECONDS
-j=$(sbatch --parsable -n 1 -J vb-rerun -o "$OUT/rerun-where.log" "$RERUN_SBATCH" fail.h5 --where 'status == done')
-if wait_grep "$OUT/rerun-where.log" 'vibrobed: [1-5]/6 done' 90; then
+j=$(sbatch --parsable -n 1 -J vb-rerun -o "$OUT/rerun-where.log" "$RERUN_SBATCH" slow.h5 --where 'gamma == 5')
+if wait_grep "$OUT/rerun-where.log" 'vibrobed: [1-2]/4 done' 120; then
     scancel --batch --signal=USR1 "$j"
     note "sent USR1 to the batch shell of job $j after $((SECONDS - t)) s"
 else
-    fail "rerun --where: job $j made no progress within 90 s"
+    fail "rerun --where: job $j made no progress within 120 s"
     diagnose "$OUT/rerun-where.log"
 fi
-if wait_grep "$OUT/rerun-where.log" 'restart [1-9]\]: vibrobed exited [0-9]+' 120; then
+if wait_grep "$OUT/rerun-where.log" 'restart [1-9]\]: vibrobed exited [0-9]+' 180; then
     wait_gone "$j" 30 || true
     pass "rerun --where: job $j finished after a requeue ($((SECONDS - t)) s)"
 else
@@ -449,17 +451,17 @@ else
     diagnose "$OUT/rerun-where.log"
 fi
 check "rerun --where: first run ran the rerun and exited 75" grep -q 'restart 0\]: vibrobed exited 75: interrupted by SIGUSR1' "$OUT/rerun-where.log"
-check "rerun --where: the rerun command kept the expression" grep -q "restart 0\]: mpirun -n 2 .* rerun .*fail.h5 --where status == done --grace 90" "$OUT/rerun-where.log"
+check "rerun --where: the rerun command kept the expression" grep -q "restart 0\]: mpirun -n 2 .* rerun .*slow.h5 --where gamma == 5 --grace 90" "$OUT/rerun-where.log"
 check "rerun --where: restart 1 continued with resume, not a second rerun" \
-    grep -q 'restart 1\]: mpirun -n 2 .* resume .*fail.h5 --grace 90' "$OUT/rerun-where.log"
-check "rerun --where: restart 1 exited 4 (the two failed cases remain)" grep -q 'restart 1\]: vibrobed exited 4' "$OUT/rerun-where.log"
-check "rerun --where: /runs ends with rerun:75 resume:4" [ "$(h5 runs "$OUT/fail.h5")" == "sweep:4 rerun:4 rerun:4 rerun:75 resume:4" ]
-check "rerun --where: status 6 done, 2 failed" is_complete "$OUT/fail.h5" 6 2
-check "rerun --where: no marker file left" [ -z "$(compgen -G "$OUT/fail.h5.rerun-job*" || true)" ]
-if r=$(h5 compare-all "$OUT/fail.h5" "$OUT/fail-before-rerun.h5" 0 1 2 3 4 5); then
-    pass "rerun --where: cases 0-5 reproduced bitwise: $r"
+    grep -q 'restart 1\]: mpirun -n 2 .* resume .*slow.h5 --grace 90' "$OUT/rerun-where.log"
+check "rerun --where: restart 1 exited 0" grep -q 'restart 1\]: vibrobed exited 0' "$OUT/rerun-where.log"
+check "rerun --where: /runs ends with rerun:75 resume:0" [ "$(h5 runs "$OUT/slow.h5")" == "sweep:75 resume:0 rerun:75 resume:0" ]
+check "rerun --where: status 12 done" is_complete "$OUT/slow.h5" 12 0
+check "rerun --where: no marker file left" [ -z "$(compgen -G "$OUT/slow.h5.rerun-job*" || true)" ]
+if r=$(h5 compare-all "$OUT/slow.h5" "$OUT/slow-before-rerun.h5"); then
+    pass "rerun --where: every case reproduced bitwise: $r"
 else
-    fail "rerun --where: cases 0-5 not reproduced: $r"
+    fail "rerun --where: cases not reproduced: $r"
 fi
 
 # ------------------------------------------------------------------- stop ---
