@@ -268,10 +268,10 @@ check "tiny: archive still has a single sweep row" [ "$(h5 runs "$OUT/tiny.h5")"
 
 # ------------------------------------- 2. time limit, USR1, self-requeue ---
 echo "== 2. --time=1, SBATCH_SIGNAL=B:USR1@50: interrupted, requeued, resumed (sbatch -n 1)"
-# 12 cases of 40 periods on one worker (about a minute alone with the optimised
+# 12 cases of 60 periods on one worker (about a minute alone with the optimised
 # core; 14 periods finished before the signal came): the signal (10-20 s after
 # the start) lands mid-run. The reference run outside Slurm takes the other core.
-write_campaign "$OUT/slow.toml" slow 40.0 "[5.0, 6.0, 7.0]" 2
+write_campaign "$OUT/slow.toml" slow 60.0 "[5.0, 6.0, 7.0]" 2
 t=$SECONDS
 j=$(SBATCH_SIGNAL=B:USR1@50 sbatch --parsable -n 1 --time=1 -J vb-slow -o "$OUT/slow.log" "$CAMPAIGN_SBATCH" slow.toml slow.h5)
 # The uninterrupted reference, outside Slurm, meanwhile (1 worker: the job has the other core).
