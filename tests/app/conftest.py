@@ -165,11 +165,11 @@ def wait_session_gone(sid, timeout=30):
 class Job:
     """A vibrobed (usually under mpirun) running in its own session, so it can be signalled as a whole."""
 
-    def __init__(self, args, cwd):
+    def __init__(self, args, cwd, env=None):
         self.args = args
         self.started = time.monotonic()
         self.process = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                        start_new_session=True)
+                                        start_new_session=True, env=dict(os.environ, **(env or {})))
         _LIVE_JOBS.append(self)
 
     def signal_all(self, sig):

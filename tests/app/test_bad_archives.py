@@ -166,7 +166,11 @@ def test_two_concurrent_sweeps_on_one_archive(campaign, tmp_path, reference):
 def test_second_sweep_while_the_first_runs_is_refused(campaign, tmp_path, reference):
     """The lock proper: the archive does not exist yet, but another run holds its lock."""
     archive = tmp_path / "locked.h5"
-    first = Job(mpi_args(3, "sweep", campaign, "--out", archive), cwd=tmp_path)
+    # The first sweep holds at its finalise point (lock still held) until the gate
+    # file exists, so it cannot finish before the refused commands have run.
+    gate = tmp_path / "finalise.gate"
+    first = Job(mpi_args(3, "sweep", campaign, "--out", archive), cwd=tmp_path,
+                env={"VIBROBED_TEST_PAUSE": f"finalise={gate}"})
     # Wait until the first sweep is running cases (it holds the lock for its whole run).
     deadline = time.monotonic() + 120
     while True:
@@ -188,6 +192,8 @@ def test_second_sweep_while_the_first_runs_is_refused(campaign, tmp_path, refere
         assert r.code == EXIT_BAD_INPUT, r
         assert "in use by another vibrobed run" in r.err, r
         assert not other.exists()
+    assert first.process.poll() is None, "the first sweep ended while it should hold at its gate"
+    gate.touch()
     r = first.wait()
     assert r.code == EXIT_DONE, r
     assert_same_results(archive, reference)
