@@ -96,13 +96,8 @@ void NeighbourList::BuildSecondWalls(const ParticleArrays& p, const WallDiscs& w
   SearchWalls(p, walls, wall_z_offset, body_selected, wall_radius, skin, second_grid_, second_wall_);
 }
 
-bool NeighbourList::SortKind(const ParticleArrays& p, std::uint8_t kind, double skin, CellSet& set) {
-  const std::size_t n = p.size();
-  set.order.clear();
-  for (std::size_t k = 0; k < n; ++k) {
-    if (p.kind[k] == kind) set.order.push_back(static_cast<std::int32_t>(k));
-  }
-  const std::size_t m = set.order.size();
+bool NeighbourList::SortKind(const ParticleArrays& p, double skin, CellSet& set) {
+  const std::size_t m = set.order.size();  // the kind's particles, in particle order
   if (m == 0) return true;
   // Positions of the kind's particles (in particle order for now), radii and
   // the uniformity test: equal radii, and grains strictly increasing in
@@ -162,8 +157,6 @@ bool NeighbourList::SortKind(const ParticleArrays& p, std::uint8_t kind, double 
   set.fill.assign(set.cell_start.begin(), set.cell_start.end() - 1);
   // item_cell now maps the unsorted position to its slot; then permute.
   for (std::size_t a = 0; a < m; ++a) set.item_cell[a] = set.fill[set.item_cell[a]]++;
-  set.grain.resize(m);
-  set.r.resize(m);
   std::vector<std::int32_t>& sorted = set.fill;  // reused as scratch
   sorted.resize(m);
   for (std::size_t a = 0; a < m; ++a) sorted[set.item_cell[a]] = set.order[a];
@@ -172,8 +165,13 @@ bool NeighbourList::SortKind(const ParticleArrays& p, std::uint8_t kind, double 
     const std::size_t k = static_cast<std::size_t>(set.order[a]);
     set.x[a] = p.x[k];
     set.z[a] = p.z[k];
-    set.r[a] = p.radius[k];
-    set.grain[a] = p.grain[k];
+  }
+  // Grains and radii per slot (a uniform set keeps only its one radius, max_r).
+  set.grain.resize(m);
+  for (std::size_t a = 0; a < m; ++a) set.grain[a] = p.grain[static_cast<std::size_t>(set.order[a])];
+  set.r.resize(m);
+  if (!set.uniform) {
+    for (std::size_t a = 0; a < m; ++a) set.r[a] = p.radius[static_cast<std::size_t>(set.order[a])];
   }
   return true;
 }
@@ -197,7 +195,7 @@ std::size_t NeighbourList::PairsWithin(const CellSet& set, double skin, std::siz
   const std::int32_t* __restrict order = set.order.data();
   const std::int32_t* __restrict start = set.cell_start.data();
   const long n_major = set.n_major, n_minor = set.n_minor;
-  const double uniform_cut = sr[0] + sr[0] + skin, uniform_cut2 = uniform_cut * uniform_cut;
+  const double uniform_cut = set.max_r + set.max_r + skin, uniform_cut2 = uniform_cut * uniform_cut;
   for (long major = 0; major < n_major; ++major) {
     for (long minor = 0; minor < n_minor; ++minor) {
       const long id = major * n_minor + minor;
@@ -271,7 +269,7 @@ std::size_t NeighbourList::PairsAcross(const CellSet& a, const CellSet& b, doubl
     return true;
   };
   for (std::size_t s = 0; s < a.size(); ++s) {
-    const double xa = a.x[s], za = a.z[s], ra = a.r[s];
+    const double xa = a.x[s], za = a.z[s], ra = a.uniform ? a.max_r : a.r[s];
     const std::int32_t ga = a.grain[s], ia = a.order[s];
     long maj_lo, maj_hi, min_lo, min_hi;
     if (b.x_major) {
@@ -286,7 +284,7 @@ std::size_t NeighbourList::PairsAcross(const CellSet& a, const CellSet& b, doubl
       std::int32_t* __restrict cj = cand_j_.data();
       for (std::int32_t t = lo; t < hi; ++t) {
         const double dx = bx[t] - xa, dz = bz[t] - za;
-        const double cut = ra + br[t] + skin;
+        const double cut = ra + (b.uniform ? b.max_r : br[t]) + skin;
         ci[count] = ia;
         cj[count] = border[t];
         count += (dx * dx + dz * dz < cut * cut) & (bg[t] != ga);
@@ -301,7 +299,12 @@ void NeighbourList::BuildMobile(const ParticleArrays& p, double skin) {
   mobile_.Clear();
   if (p.size() == 0) return;
   // Centres (and the discs of disc scenes) and rings, each in its own grid.
-  if (!SortKind(p, 0, skin, centres_) || !SortKind(p, 1, skin, rings_)) {
+  centres_.order.clear();
+  rings_.order.clear();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    (p.kind[k] == 0 ? centres_ : rings_).order.push_back(static_cast<std::int32_t>(k));
+  }
+  if (!SortKind(p, skin, centres_) || !SortKind(p, skin, rings_)) {
     return;  // a blown-up state: the health check reports it, the list stays empty
   }
   Reserve(4 * p.size() + 64);

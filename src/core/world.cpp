@@ -38,6 +38,14 @@ inline V2 Sqrt(V2 v) {
 #endif
 }
 inline V2 Abs(V2 v) { return reinterpret_cast<V2>(reinterpret_cast<V2Mask>(v) & 0x7fffffffffffffffLL); }
+// min(m, v) per lane; a NaN v leaves m.
+inline V2 Min(V2 m, V2 v) {
+#if defined(__SSE2__)
+  return reinterpret_cast<V2>(_mm_min_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
+#else
+  return v < m ? v : m;
+#endif
+}
 // max(m, v) per lane with std::max's rule: a NaN v leaves m.
 inline V2 Max(V2 m, V2 v) {
 #if defined(__SSE2__)
@@ -82,42 +90,123 @@ void AddConstant(std::size_t n, double c, double* __restrict a) {
 // shift (cx, cz) (mobile pairs), relative to the vessel's displacement dv (its
 // walls), and, if xl is given, since the lab-fixed walls' build in the lab
 // frame; also the summed displacement (for the next shift).
-struct Displacements {
-  double mobile2 = 0.0, vessel2 = 0.0, lab2 = 0.0, sum_x = 0.0, sum_z = 0.0;
+using Displacements = DisplacementMaxima;
+// The two largest of a stream, per lane: first' = max(first, v), second' =
+// max(second, min(first, v)); and of two lanes or a scalar at the end.
+struct Top2 {
+  V2 first = {0.0, 0.0}, second = {0.0, 0.0};
+  void Add(V2 v) {
+    second = Max(second, Min(first, v));
+    first = Max(first, v);
+  }
+  void Finish(double& a, double& b) const {
+    a = std::max(first[0], first[1]);
+    b = std::max(std::min(first[0], first[1]), std::max(second[0], second[1]));
+  }
 };
+inline void AddTop2(double& first, double& second, double v) {
+  second = std::max(second, std::min(first, v));
+  first = std::max(first, v);
+}
+
 template <bool kLab>
 Displacements MaxDisplacements(std::size_t n, const double* __restrict x, const double* __restrict z,
                                const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
                                const double* __restrict zl, double cx, double cz, double dv) {
-  // Two particles per vector, two vectors of accumulators: no serial max/sum chain.
-  V2 mob[2] = {}, ves[2] = {}, lab[2] = {}, sx[2] = {}, sz[2] = {};
-  auto vmax = [](V2 m, V2 v) { return Max(m, v); };
-  const std::size_t blocked = n - n % 4;
-  for (std::size_t i = 0; i < blocked; i += 4) {
-    for (std::size_t l = 0; l < 2; ++l) {
-      const std::size_t k = i + 2 * l;
-      const V2 px = V2{x[k], x[k + 1]}, pz = V2{z[k], z[k + 1]};
-      const V2 dx = px - V2{xb[k], xb[k + 1]};
-      const V2 dz = pz - V2{zb[k], zb[k + 1]};
-      const V2 ux = dx - cx, uz = dz - cz, wz = dz - dv;
-      mob[l] = vmax(mob[l], ux * ux + uz * uz);
-      ves[l] = vmax(ves[l], dx * dx + wz * wz);
-      sx[l] += dx;
-      sz[l] += dz;
-      if constexpr (kLab) {
-        const V2 lx = px - V2{xl[k], xl[k + 1]}, lz = pz - V2{zl[k], zl[k + 1]};
-        lab[l] = vmax(lab[l], lx * lx + lz * lz);
-      }
+  Top2 mob;
+  V2 ves = {0.0, 0.0}, lab = {0.0, 0.0}, sx = {0.0, 0.0}, sz = {0.0, 0.0};
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    const V2 px = V2{x[i], x[i + 1]}, pz = V2{z[i], z[i + 1]};
+    const V2 dx = px - V2{xb[i], xb[i + 1]}, dz = pz - V2{zb[i], zb[i + 1]};
+    const V2 ux = dx - cx, uz = dz - cz, wz = dz - dv;
+    mob.Add(ux * ux + uz * uz);
+    ves = Max(ves, dx * dx + wz * wz);
+    sx += dx;
+    sz += dz;
+    if constexpr (kLab) {
+      const V2 lx = px - V2{xl[i], xl[i + 1]}, lz = pz - V2{zl[i], zl[i + 1]};
+      lab = Max(lab, lx * lx + lz * lz);
     }
   }
-  auto top = [](const V2* a) { return std::max(std::max(a[0][0], a[0][1]), std::max(a[1][0], a[1][1])); };
-  Displacements d{top(mob), top(ves), top(lab), (sx[0][0] + sx[0][1]) + (sx[1][0] + sx[1][1]),
-                  (sz[0][0] + sz[0][1]) + (sz[1][0] + sz[1][1])};
-  for (std::size_t i = blocked; i < n; ++i) {
+  Displacements d;
+  mob.Finish(d.mobile2, d.mobile2_second);
+  d.vessel2 = std::max(ves[0], ves[1]);
+  d.lab2 = std::max(lab[0], lab[1]);
+  d.sum_x = sx[0] + sx[1];
+  d.sum_z = sz[0] + sz[1];
+  for (; i < n; ++i) {
     const double dx = x[i] - xb[i], dz = z[i] - zb[i];
     const double ux = dx - cx, uz = dz - cz, wz = dz - dv;
-    d.mobile2 = std::max(d.mobile2, ux * ux + uz * uz);
+    AddTop2(d.mobile2, d.mobile2_second, ux * ux + uz * uz);
     d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
+    d.sum_x += dx;
+    d.sum_z += dz;
+    if constexpr (kLab) {
+      const double lx = x[i] - xl[i], lz = z[i] - zl[i];
+      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
+    }
+  }
+  return d;
+}
+
+// KickDrift fused with MaxDisplacements: the displacement check of the step
+// reads the new positions while they are in registers. Same arithmetic as the two.
+inline V2 Load(const double* p) {
+  V2 v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
+template <bool kLab>
+Displacements KickDriftCheck(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z,
+                             double* __restrict vx, double* __restrict vz, double* __restrict vsx,
+                             double* __restrict vsz, const double* __restrict fx, const double* __restrict fz,
+                             const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
+                             const double* __restrict zl, double cx, double cz, double dv) {
+  Top2 mob;
+  V2 ves = {0.0, 0.0}, lab = {0.0, 0.0}, sx = {0.0, 0.0}, sz = {0.0, 0.0};
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    const V2 ax = h * Load(fx + i), az = h * Load(fz + i);
+    const V2 ux = Load(vx + i) + ax, uz = Load(vz + i) + az;
+    Store(vx + i, ux);
+    Store(vz + i, uz);
+    const V2 px = Load(x + i) + dt * ux, pz = Load(z + i) + dt * uz;
+    Store(x + i, px);
+    Store(z + i, pz);
+    Store(vsx + i, ux + ax);
+    Store(vsz + i, uz + az);
+    const V2 dx = px - Load(xb + i), dz = pz - Load(zb + i);
+    const V2 wx = dx - cx, wz = dz - cz, wv = dz - dv;
+    mob.Add(wx * wx + wz * wz);
+    ves = Max(ves, dx * dx + wv * wv);
+    sx += dx;
+    sz += dz;
+    if constexpr (kLab) {
+      const V2 lx = px - Load(xl + i), lz = pz - Load(zl + i);
+      lab = Max(lab, lx * lx + lz * lz);
+    }
+  }
+  Displacements d;
+  mob.Finish(d.mobile2, d.mobile2_second);
+  d.vessel2 = std::max(ves[0], ves[1]);
+  d.lab2 = std::max(lab[0], lab[1]);
+  d.sum_x = sx[0] + sx[1];
+  d.sum_z = sz[0] + sz[1];
+  for (; i < n; ++i) {
+    const double ax = h * fx[i], az = h * fz[i];
+    const double ux = vx[i] + ax, uz = vz[i] + az;
+    vx[i] = ux;
+    vz[i] = uz;
+    x[i] += dt * ux;
+    z[i] += dt * uz;
+    vsx[i] = ux + ax;
+    vsz[i] = uz + az;
+    const double dx = x[i] - xb[i], dz = z[i] - zb[i];
+    const double wx = dx - cx, wz = dz - cz, wv = dz - dv;
+    AddTop2(d.mobile2, d.mobile2_second, wx * wx + wz * wz);
+    d.vessel2 = std::max(d.vessel2, dx * dx + wv * wv);
     d.sum_x += dx;
     d.sum_z += dz;
     if constexpr (kLab) {
@@ -313,9 +402,31 @@ void World::Step() {
 }
 
 // Kick-drift with f(t); the dashpots then see v* = v(t + dt/2) + dt/2 a(t).
+// Unless the lists are to be rebuilt anyway, the step's displacement check
+// (NeedRebuild) is done in the same pass.
 void World::VerletFirstHalf() {
-  KickDrift(p_.size(), dt_, 0.5 * dt_ * inv_mass_, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(), p_.vsx.data(),
-            p_.vsz.data(), p_.fx.data(), p_.fz.data());
+  const std::size_t n = p_.size();
+  const double h = 0.5 * dt_ * inv_mass_;
+  displacements_fresh_ = false;
+  if (rebuild_needed_ || scene_.neighbour.method != NeighbourMethod::kVerletList || x_at_build_.size() != n) {
+    KickDrift(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(), p_.vsx.data(), p_.vsz.data(),
+              p_.fx.data(), p_.fz.data());
+    return;
+  }
+  // The vessel's displacement at t + dt (UpdateBodies computes the same value after the step).
+  const double dv = (body_moves_[kVesselBody] ? motion_.Position(time_ + dt_) : 0.0) - vessel_z_at_build_;
+  if (body_active_[kTubeBody]) {
+    displacements_ = KickDriftCheck<true>(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(),
+                                          p_.vsx.data(), p_.vsz.data(), p_.fx.data(), p_.fz.data(), x_at_build_.data(),
+                                          z_at_build_.data(), x_at_lab_build_.data(), z_at_lab_build_.data(), shift_x_,
+                                          shift_z_, dv);
+  } else {
+    displacements_ = KickDriftCheck<false>(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(),
+                                           p_.vsx.data(), p_.vsz.data(), p_.fx.data(), p_.fz.data(),
+                                           x_at_build_.data(), z_at_build_.data(), nullptr, nullptr, shift_x_,
+                                           shift_z_, dv);
+  }
+  displacements_fresh_ = true;
 }
 
 void World::VerletSecondHalf() {
@@ -391,32 +502,17 @@ int World::NeedRebuild() {
   const bool lab_walls = body_active_[kTubeBody];
   const double dv = body_z_[kVesselBody] - vessel_z_at_build_;
   const Displacements disp =
-      lab_walls ? MaxDisplacements<true>(n, x, z, xb, zb, x_at_lab_build_.data(), z_at_lab_build_.data(), cx, cz, dv)
-                : MaxDisplacements<false>(n, x, z, xb, zb, nullptr, nullptr, cx, cz, dv);
+      displacements_fresh_ ? displacements_
+      : lab_walls ? MaxDisplacements<true>(n, x, z, xb, zb, x_at_lab_build_.data(), z_at_lab_build_.data(), cx, cz, dv)
+                  : MaxDisplacements<false>(n, x, z, xb, zb, nullptr, nullptr, cx, cz, dv);
+  displacements_fresh_ = false;
   const double inv_n = n > 0 ? 1.0 / static_cast<double>(n) : 0.0;
   shift_x_ = disp.sum_x * inv_n;
   shift_z_ = disp.sum_z * inv_n;
-  const double max_mobile2 = disp.mobile2, max_vessel2 = disp.vessel2;
   int rebuild = kRebuildNone;
   const bool vessel_walls = vessel_wall_discs_ && (body_active_[kVesselBody] || body_active_[kExtensionBody]);
-  if (vessel_walls && std::sqrt(max_vessel2) >= skin) rebuild = kRebuildAll;
-  if (rebuild == kRebuildNone && 2.0 * std::sqrt(max_mobile2) >= skin) {
-    // Close to the limit: the exact sum of the two largest.
-    double first = 0.0, second = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double ux = x[i] - xb[i] - cx, uz = z[i] - zb[i] - cz;
-      const double u2 = ux * ux + uz * uz;
-      if (u2 > second) {
-        if (u2 > first) {
-          second = first;
-          first = u2;
-        } else {
-          second = u2;
-        }
-      }
-    }
-    if (std::sqrt(first) + std::sqrt(second) >= skin) rebuild = kRebuildAll;
-  }
+  if (vessel_walls && std::sqrt(disp.vessel2) >= skin) rebuild = kRebuildAll;
+  if (std::sqrt(disp.mobile2) + std::sqrt(disp.mobile2_second) >= skin) rebuild = kRebuildAll;
   // The lab-fixed tube has its own list and a lab-frame criterion (a full
   // skin), so the vessel's motion does not force full rebuilds.
   if (lab_walls && std::sqrt(disp.lab2) >= skin) rebuild |= kRebuildLabWalls;

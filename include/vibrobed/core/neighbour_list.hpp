@@ -105,8 +105,9 @@ class NeighbourList {
     bool uniform = true;  // equal radii and one sub-particle per grain: no radius or grain test
     std::size_t size() const { return order.size(); }
   };
-  // Bins the particles of `kind` (false: the set stays empty); false also for a non-finite state.
-  bool SortKind(const ParticleArrays& p, std::uint8_t kind, double skin, CellSet& set);
+  // Bins the set's particles (set.order, in particle order) into the set's
+  // grid and sorts them by cell; false for a non-finite state.
+  bool SortKind(const ParticleArrays& p, double skin, CellSet& set);
   // Appends the set's own pairs (half stencil) / the pairs of a with b (a's
   // window in b's grid) to the candidate buffers; returns the new count.
   std::size_t PairsWithin(const CellSet& set, double skin, std::size_t count);

@@ -45,6 +45,14 @@ struct Failure {
   long step = 0;
 };
 
+// The Verlet lists' displacement criterion (World::NeedRebuild): the two
+// largest squared displacements since the builds about the common shift
+// (mobile pairs), the largest in the vessel frame (its walls) and in the lab
+// frame (the tube's list), and the summed displacement.
+struct DisplacementMaxima {
+  double mobile2 = 0.0, mobile2_second = 0.0, vessel2 = 0.0, lab2 = 0.0, sum_x = 0.0, sum_z = 0.0;
+};
+
 class World {
  public:
   explicit World(const SceneDef& scene);
@@ -162,6 +170,9 @@ class World {
   // displacement seen by the previous check; any common vector is valid).
   double shift_x_ = 0.0, shift_z_ = 0.0;
   bool rebuild_needed_ = true;
+  // The displacement check done by the Verlet kick-drift for this step.
+  DisplacementMaxima displacements_;
+  bool displacements_fresh_ = false;
   // Radius of each sub-particle kind (centre or disc, ring), rest length of
   // each mobile pair class and of each wall pair class.
   std::array<double, 2> kind_radius_{};
