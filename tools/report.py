@@ -90,6 +90,10 @@ def quality_notes(a: va.Archive) -> list[tuple[str, str]]:
     below = a.case("max_below_bottom")
     if np.any((below > 0) & done):
         notes.append(("warn", f"sub-particles below the bottom line: {cases(below > 0)}"))
+    folded = a.case("max_folded_grains")
+    if np.any((folded > 0) & done):
+        notes.append(("warn", f"folded grains (a ring disc pushed past its own centre; a limit of the soft model, "
+                              f"docs/ACCURACY.md §5): {cases(folded > 0)}; max {int(np.max(folded[done]))} per case"))
     cont = a.case("containment_activations")
     if np.any((cont > 0) & done):
         notes.append(("warn", f"side containment was active (SPEC deviation, counted): {cases(cont > 0)}; "

@@ -101,6 +101,7 @@ SCHEMA = {
     "cases/max_tunnelling": ("cases", "ring discs"),
     "cases/mean_tunnelling": ("cases", "ring discs"),
     "cases/max_below_bottom": ("cases", "sub-particles"),
+    "cases/max_folded_grains": ("cases", "grains"),
     "cases/energy_residual": ("cases", "1"),
     "cases/neighbour_builds": ("cases", "1"),
     "cases/profile_s": ("cases,8", "s"),

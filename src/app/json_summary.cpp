@@ -51,14 +51,14 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r) {
       "\"I\":{},\"I_per_period\":{},\"window_periods\":{},"
       "\"monitors\":{{\"max_overlap\":{{{}}},\"max_spring_strain\":{},\"containment_activations\":{},"
       "\"max_grains_outside\":{},\"max_tunnelling\":{},\"mean_tunnelling\":{},\"max_below_bottom\":{},"
-      "\"energy_residual\":{},\"neighbour_builds\":{}}},\"profile_s\":{{{}}}}}",
+      "\"max_folded_grains\":{},\"energy_residual\":{},\"neighbour_builds\":{}}},\"profile_s\":{{{}}}}}",
       JsonString(scene.name), StatusName(r.status), JsonString(r.reason), r.fail_step, r.steps, r.settle_steps,
       JsonNumber(r.dt), JsonNumber(r.wall_s), JsonNumber(r.timed_wall_s), JsonNumber(r.sub_particle_steps_per_s),
       scene.grains.count * (scene.grains.shape == GrainShape::kPoeschel ? 5 : 1), r.seed, HashToHex(r.state_hash),
       JsonNumber(r.final_kinetic_energy), JsonNumber(r.delta_z_mean), JsonNumber(r.delta_z_sem),
       JsonNumber(r.initial_delta_z), JsonNumber(r.z_outside_mean), JsonNumber(r.I), JsonNumber(r.I_per_period),
       r.window_periods, overlap, JsonNumber(m.max_spring_strain), m.containment_activations, m.max_grains_outside,
-      m.max_tunnelling, JsonNumber(m.mean_tunnelling), m.max_below_bottom, JsonNumber(m.energy_residual),
+      m.max_tunnelling, JsonNumber(m.mean_tunnelling), m.max_below_bottom, m.max_folded_grains, JsonNumber(m.energy_residual),
       m.neighbour_builds, profile);
 }
 

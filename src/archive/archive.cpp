@@ -591,6 +591,7 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   i32("cases/max_tunnelling", r.monitors.max_tunnelling);
   f64("cases/mean_tunnelling", r.monitors.mean_tunnelling);
   i32("cases/max_below_bottom", r.monitors.max_below_bottom);
+  i32("cases/max_folded_grains", r.monitors.max_folded_grains);
   f64("cases/energy_residual", r.monitors.energy_residual);
   i64("cases/neighbour_builds", r.monitors.neighbour_builds);
   const std::vector<double> profile(r.profile.seconds.begin(), r.profile.seconds.end());

@@ -59,6 +59,7 @@ const std::vector<Column>& Columns() {
       {"cases/max_tunnelling", T::kI32, S::kCases, "ring discs", "max over strobes of ring discs inside a foreign centre disc"},
       {"cases/mean_tunnelling", T::kF64, S::kCases, "ring discs", "mean over strobes of ring discs inside a foreign centre disc"},
       {"cases/max_below_bottom", T::kI32, S::kCases, "sub-particles", "max over strobes of sub-particles below the bottom line"},
+      {"cases/max_folded_grains", T::kI32, S::kCases, "grains", "max over strobes of folded grains (a ring diagonal < Rc + Rr)"},
       {"cases/energy_residual", T::kF64, S::kCases, "1", "max relative drift of the energy budget (NaN unless measured)"},
       {"cases/neighbour_builds", T::kI64, S::kCases, "1", "Verlet list rebuilds"},
       {"cases/profile_s", T::kF64, S::kCasePhases, "s", "time per step phase: integrate, neighbours, bonds, pairs, walls, fields, checks, measure"},

@@ -188,6 +188,7 @@ class CaseRun {
       m.max_tunnelling = std::max(m.max_tunnelling, tunnelling);
       m.mean_tunnelling += (tunnelling - m.mean_tunnelling) / static_cast<double>(period + 1);
       m.max_below_bottom = std::max(m.max_below_bottom, world_.CountBelowBottom());
+      m.max_folded_grains = std::max(m.max_folded_grains, world_.CountFoldedGrains());
     }
     timer.Lap(Phase::kMeasure);
   }

@@ -86,11 +86,13 @@ void AddConstant(std::size_t n, double c, double* __restrict a) {
   for (std::size_t i = 0; i < n; ++i) a[i] += c;
 }
 
-// Largest squared displacements since the builds: relative to the common
-// shift (cx, cz) (mobile pairs), relative to the vessel's displacement dv (its
-// walls), and, if xl is given, since the lab-fixed walls' build in the lab
-// frame; also the summed displacement (for the next shift).
-using Displacements = DisplacementMaxima;
+inline V2 Load(const double* p) {
+  V2 v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
+
 // The two largest of a stream, per lane: first' = max(first, v), second' =
 // max(second, min(first, v)); and of two lanes or a scalar at the end.
 struct Top2 {
@@ -109,63 +111,89 @@ inline void AddTop2(double& first, double& second, double v) {
   first = std::max(first, v);
 }
 
+// Largest squared displacements since the builds: relative to the common
+// shift (cx, cz) (mobile pairs), relative to the vessel's displacement dv (its
+// walls), and, with kLab, since the lab-fixed walls' build in the lab frame;
+// also the summed displacement (for the next shift). Fed two particles at a
+// time while it can, then one at a time.
 template <bool kLab>
-Displacements MaxDisplacements(std::size_t n, const double* __restrict x, const double* __restrict z,
-                               const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
-                               const double* __restrict zl, double cx, double cz, double dv) {
-  Top2 mob;
-  V2 ves = {0.0, 0.0}, lab = {0.0, 0.0}, sx = {0.0, 0.0}, sz = {0.0, 0.0};
+class DisplacementScan {
+ public:
+  DisplacementScan(const double* xb, const double* zb, const double* xl, const double* zl, double cx, double cz,
+                   double dv)
+      : xb_(xb), zb_(zb), xl_(xl), zl_(zl), cx_(cx), cz_(cz), dv_(dv) {}
+
+  void AddPair(std::size_t i, V2 px, V2 pz) {
+    const V2 dx = px - Load(xb_ + i), dz = pz - Load(zb_ + i);
+    const V2 ux = dx - cx_, uz = dz - cz_, wz = dz - dv_;
+    mob_.Add(ux * ux + uz * uz);
+    ves_ = Max(ves_, dx * dx + wz * wz);
+    sx_ += dx;
+    sz_ += dz;
+    if constexpr (kLab) {
+      const V2 lx = px - Load(xl_ + i), lz = pz - Load(zl_ + i);
+      lab_ = Max(lab_, lx * lx + lz * lz);
+    }
+  }
+  // After the last AddPair.
+  void AddOne(std::size_t i, double x, double z) {
+    if (!finished_) Finish();
+    const double dx = x - xb_[i], dz = z - zb_[i];
+    const double ux = dx - cx_, uz = dz - cz_, wz = dz - dv_;
+    AddTop2(d_.mobile2, d_.mobile2_second, ux * ux + uz * uz);
+    d_.vessel2 = std::max(d_.vessel2, dx * dx + wz * wz);
+    d_.sum_x += dx;
+    d_.sum_z += dz;
+    if constexpr (kLab) {
+      const double lx = x - xl_[i], lz = z - zl_[i];
+      d_.lab2 = std::max(d_.lab2, lx * lx + lz * lz);
+    }
+  }
+  DisplacementMaxima Result() {
+    if (!finished_) Finish();
+    return d_;
+  }
+
+ private:
+  void Finish() {
+    mob_.Finish(d_.mobile2, d_.mobile2_second);
+    d_.vessel2 = std::max(ves_[0], ves_[1]);
+    d_.lab2 = std::max(lab_[0], lab_[1]);
+    d_.sum_x = sx_[0] + sx_[1];
+    d_.sum_z = sz_[0] + sz_[1];
+    finished_ = true;
+  }
+
+  const double *xb_, *zb_, *xl_, *zl_;
+  double cx_, cz_, dv_;
+  Top2 mob_;
+  V2 ves_ = {0.0, 0.0}, lab_ = {0.0, 0.0}, sx_ = {0.0, 0.0}, sz_ = {0.0, 0.0};
+  DisplacementMaxima d_;
+  bool finished_ = false;
+};
+
+template <bool kLab>
+DisplacementMaxima MaxDisplacements(std::size_t n, const double* __restrict x, const double* __restrict z,
+                                    const double* __restrict xb, const double* __restrict zb,
+                                    const double* __restrict xl, const double* __restrict zl, double cx, double cz,
+                                    double dv) {
+  DisplacementScan<kLab> scan(xb, zb, xl, zl, cx, cz, dv);
   std::size_t i = 0;
-  for (; i + 2 <= n; i += 2) {
-    const V2 px = V2{x[i], x[i + 1]}, pz = V2{z[i], z[i + 1]};
-    const V2 dx = px - V2{xb[i], xb[i + 1]}, dz = pz - V2{zb[i], zb[i + 1]};
-    const V2 ux = dx - cx, uz = dz - cz, wz = dz - dv;
-    mob.Add(ux * ux + uz * uz);
-    ves = Max(ves, dx * dx + wz * wz);
-    sx += dx;
-    sz += dz;
-    if constexpr (kLab) {
-      const V2 lx = px - V2{xl[i], xl[i + 1]}, lz = pz - V2{zl[i], zl[i + 1]};
-      lab = Max(lab, lx * lx + lz * lz);
-    }
-  }
-  Displacements d;
-  mob.Finish(d.mobile2, d.mobile2_second);
-  d.vessel2 = std::max(ves[0], ves[1]);
-  d.lab2 = std::max(lab[0], lab[1]);
-  d.sum_x = sx[0] + sx[1];
-  d.sum_z = sz[0] + sz[1];
-  for (; i < n; ++i) {
-    const double dx = x[i] - xb[i], dz = z[i] - zb[i];
-    const double ux = dx - cx, uz = dz - cz, wz = dz - dv;
-    AddTop2(d.mobile2, d.mobile2_second, ux * ux + uz * uz);
-    d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
-    d.sum_x += dx;
-    d.sum_z += dz;
-    if constexpr (kLab) {
-      const double lx = x[i] - xl[i], lz = z[i] - zl[i];
-      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
-    }
-  }
-  return d;
+  for (; i + 2 <= n; i += 2) scan.AddPair(i, Load(x + i), Load(z + i));
+  for (; i < n; ++i) scan.AddOne(i, x[i], z[i]);
+  return scan.Result();
 }
 
 // KickDrift fused with MaxDisplacements: the displacement check of the step
 // reads the new positions while they are in registers. Same arithmetic as the two.
-inline V2 Load(const double* p) {
-  V2 v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void Store(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
 template <bool kLab>
-Displacements KickDriftCheck(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z,
-                             double* __restrict vx, double* __restrict vz, double* __restrict vsx,
-                             double* __restrict vsz, const double* __restrict fx, const double* __restrict fz,
-                             const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
-                             const double* __restrict zl, double cx, double cz, double dv) {
-  Top2 mob;
-  V2 ves = {0.0, 0.0}, lab = {0.0, 0.0}, sx = {0.0, 0.0}, sz = {0.0, 0.0};
+DisplacementMaxima KickDriftCheck(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z,
+                                  double* __restrict vx, double* __restrict vz, double* __restrict vsx,
+                                  double* __restrict vsz, const double* __restrict fx, const double* __restrict fz,
+                                  const double* __restrict xb, const double* __restrict zb,
+                                  const double* __restrict xl, const double* __restrict zl, double cx, double cz,
+                                  double dv) {
+  DisplacementScan<kLab> scan(xb, zb, xl, zl, cx, cz, dv);
   std::size_t i = 0;
   for (; i + 2 <= n; i += 2) {
     const V2 ax = h * Load(fx + i), az = h * Load(fz + i);
@@ -177,23 +205,8 @@ Displacements KickDriftCheck(std::size_t n, double dt, double h, double* __restr
     Store(z + i, pz);
     Store(vsx + i, ux + ax);
     Store(vsz + i, uz + az);
-    const V2 dx = px - Load(xb + i), dz = pz - Load(zb + i);
-    const V2 wx = dx - cx, wz = dz - cz, wv = dz - dv;
-    mob.Add(wx * wx + wz * wz);
-    ves = Max(ves, dx * dx + wv * wv);
-    sx += dx;
-    sz += dz;
-    if constexpr (kLab) {
-      const V2 lx = px - Load(xl + i), lz = pz - Load(zl + i);
-      lab = Max(lab, lx * lx + lz * lz);
-    }
+    scan.AddPair(i, px, pz);
   }
-  Displacements d;
-  mob.Finish(d.mobile2, d.mobile2_second);
-  d.vessel2 = std::max(ves[0], ves[1]);
-  d.lab2 = std::max(lab[0], lab[1]);
-  d.sum_x = sx[0] + sx[1];
-  d.sum_z = sz[0] + sz[1];
   for (; i < n; ++i) {
     const double ax = h * fx[i], az = h * fz[i];
     const double ux = vx[i] + ax, uz = vz[i] + az;
@@ -203,18 +216,9 @@ Displacements KickDriftCheck(std::size_t n, double dt, double h, double* __restr
     z[i] += dt * uz;
     vsx[i] = ux + ax;
     vsz[i] = uz + az;
-    const double dx = x[i] - xb[i], dz = z[i] - zb[i];
-    const double wx = dx - cx, wz = dz - cz, wv = dz - dv;
-    AddTop2(d.mobile2, d.mobile2_second, wx * wx + wz * wz);
-    d.vessel2 = std::max(d.vessel2, dx * dx + wv * wv);
-    d.sum_x += dx;
-    d.sum_z += dz;
-    if constexpr (kLab) {
-      const double lx = x[i] - xl[i], lz = z[i] - zl[i];
-      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
-    }
+    scan.AddOne(i, x[i], z[i]);
   }
-  return d;
+  return scan.Result();
 }
 }  // namespace
 
@@ -501,7 +505,7 @@ int World::NeedRebuild() {
   const double cx = shift_x_, cz = shift_z_;
   const bool lab_walls = body_active_[kTubeBody];
   const double dv = body_z_[kVesselBody] - vessel_z_at_build_;
-  const Displacements disp =
+  const DisplacementMaxima disp =
       displacements_fresh_ ? displacements_
       : lab_walls ? MaxDisplacements<true>(n, x, z, xb, zb, x_at_lab_build_.data(), z_at_lab_build_.data(), cx, cz, dv)
                   : MaxDisplacements<false>(n, x, z, xb, zb, nullptr, nullptr, cx, cz, dv);
@@ -1008,6 +1012,19 @@ int World::CountTunnelling() const {
 int World::CountBelowBottom() const {
   const double bottom = body_z_[kVesselBody];
   return static_cast<int>(std::count_if(p_.z.begin(), p_.z.end(), [bottom](double z) { return z < bottom; }));
+}
+
+int World::CountFoldedGrains() const {
+  if (per_grain_ != 5) return 0;
+  const double arm = scene_.grains.centre_radius + scene_.grains.ring_radius;
+  const double arm2 = arm * arm;
+  int count = 0;
+  for (std::size_t b = 0; b + 4 < p_.size(); b += 5) {
+    const double x13 = p_.x[b + 1] - p_.x[b + 3], z13 = p_.z[b + 1] - p_.z[b + 3];
+    const double x24 = p_.x[b + 2] - p_.x[b + 4], z24 = p_.z[b + 2] - p_.z[b + 4];
+    if (std::min(x13 * x13 + z13 * z13, x24 * x24 + z24 * z24) < arm2) ++count;
+  }
+  return count;
 }
 
 int World::CountGrainsOutside() const {

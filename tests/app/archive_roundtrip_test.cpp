@@ -170,6 +170,7 @@ CaseResult TestResult() {
   r.monitors.max_tunnelling = 11;
   r.monitors.mean_tunnelling = 0.125 + 1.0 / 23.0;
   r.monitors.max_below_bottom = 13;
+  r.monitors.max_folded_grains = 17;
   r.monitors.energy_residual = 1e-9 / 3.0;
   r.monitors.neighbour_builds = 4321;
   for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) r.profile.seconds[static_cast<std::size_t>(k)] = Val(12, k);
@@ -452,6 +453,7 @@ TEST_F(ArchiveRoundTrip, ScalarResultColumns) {
   expect_i32("cases/max_grains_outside", r.monitors.max_grains_outside);
   expect_i32("cases/max_tunnelling", r.monitors.max_tunnelling);
   expect_i32("cases/max_below_bottom", r.monitors.max_below_bottom);
+  expect_i32("cases/max_folded_grains", r.monitors.max_folded_grains);
   // The worker rank of WriteResult (0) replaced WriteRunning's (2) for case 1.
   EXPECT_EQ(f.Read<std::int32_t>("cases/worker_rank", H5T_NATIVE_INT32), (std::vector<std::int32_t>{-1, 0, 1}));
   EXPECT_EQ(f.Strings("cases/host"), (std::vector<std::string>{"", "host-a", "host-b"}));

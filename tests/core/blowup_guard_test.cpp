@@ -105,6 +105,31 @@ TEST(BlowUpGuard, DeformedGrainIsTorn) {
   EXPECT_EQ(world.step_count(), world.failure()->step);  // no step after the failure
 }
 
+// A folded grain: ring 1 pushed through its centre onto ring 3 leaves every
+// spring at rest length (c-1 = 3.5, 1-2 = 1-4 = 4.95), so the strain guard
+// passes it; CountFoldedGrains sees the collapsed 1-3 diagonal. Recorded, not
+// a failure (a limit of the soft model at Gamma 7, omega 3; docs/ACCURACY.md).
+TEST(BlowUpGuard, FoldedGrainIsCountedButNotTorn) {
+  SceneDef s = scenes::Bare(2, GrainShape::kPoeschel);
+  World world(s);
+  world.PlaceGrain(0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  world.PlaceGrain(1, 20.0, 0.0, 0.3, 0.0, 0.0);
+  world.Refresh();
+  EXPECT_EQ(world.CountFoldedGrains(), 0);
+  ParticleArrays& p = world.mutable_particles();
+  p.x[1] = p.x[3];  // ring 1 (at +x) onto ring 3 (at -x)
+  p.z[1] = p.z[3];
+  world.Refresh();
+  EXPECT_FALSE(world.CheckHealth().has_value());
+  EXPECT_EQ(world.CountFoldedGrains(), 1);
+  // Ring 1 near its centre: the 1-3 diagonal about Rc + Rr = 3.5, the threshold.
+  p.x[1] = p.x[0] + 0.1;
+  p.z[1] = p.z[3];
+  EXPECT_EQ(world.CountFoldedGrains(), 0);  // 3.6
+  p.x[1] = p.x[0] - 0.1;
+  EXPECT_EQ(world.CountFoldedGrains(), 1);  // 3.4
+}
+
 // The same through RunCase: a torn_strain below what a resting bed's springs
 // reach under its own weight (~1e-2) tears grains while settling.
 TEST(BlowUpGuard, TornGrainFailsTheCase) {

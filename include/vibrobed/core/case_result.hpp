@@ -30,6 +30,7 @@ struct CaseMonitors {
   int max_tunnelling = 0;           // ring discs inside a foreign centre disc, max over strobes
   double mean_tunnelling = 0.0;
   int max_below_bottom = 0;         // sub-particles below the bottom line, max over strobes
+  int max_folded_grains = 0;        // World::CountFoldedGrains, max over strobes (recorded, not a failure)
   double energy_residual = std::numeric_limits<double>::quiet_NaN();  // |budget drift| / energy scale
   long neighbour_builds = 0;
 };

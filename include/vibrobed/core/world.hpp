@@ -108,6 +108,11 @@ class World {
   int CountBelowBottom() const;
   // Grains whose centre is outside the side walls or below the bottom line.
   int CountGrainsOutside() const;
+  // Grains folded: a ring disc pushed past its own centre disc can rest on the
+  // opposite ring with all eight springs at rest length (there are no contacts
+  // inside a grain), which the strain criterion cannot see. Counted by a ring
+  // diagonal (1-3 or 2-4; 2 (Rc + Rr) intact) shorter than Rc + Rr.
+  int CountFoldedGrains() const;
 
  private:
   void BuildWalls();
