@@ -145,15 +145,7 @@ def main(argv=None) -> int:
     out = args.out or os.path.splitext(args.archive)[0] + "_delta_z.png"
     with a:
         fig = make_figure(a, show_replicas=not args.no_replicas)
-        try:
-            fig.savefig(out)
-        except OSError as e:
-            va.fail(f"cannot write '{out}': {e.strerror or e}")
-        desc = va.describe_figure(fig, out)
-        if args.describe:
-            va.print_description([desc], partial=a.partial, points=delta_z_points(a))
-        else:
-            print(out)
+        va.save_figures([(out, fig)], args.describe, partial=a.partial, points=delta_z_points(a))
     return 0
 
 

@@ -169,23 +169,10 @@ def main(argv=None) -> int:
     p.add_argument("--describe", action="store_true", help="print a JSON description of the figures on stdout")
     args = p.parse_args(argv)
     a = va.open_or_exit(args.archive)
-    prefix = args.out or os.path.splitext(args.archive)[0] + "_flow"
-    if prefix.endswith(".png"):
-        prefix = prefix[:-4]
-    descs = []
+    prefix = va.output_prefix(args.out, args.archive, "_flow")
     with a:
-        for suffix, fig in make_figures(a):
-            out = f"{prefix}_{suffix}.png"
-            try:
-                fig.savefig(out)
-            except OSError as e:
-                va.fail(f"cannot write '{out}': {e.strerror or e}")
-            descs.append(va.describe_figure(fig, out))
-        if args.describe:
-            va.print_description(descs, partial=a.partial)
-        else:
-            for d in descs:
-                print(d["file"])
+        va.save_figures(((f"{prefix}_{suffix}.png", fig) for suffix, fig in make_figures(a)), args.describe,
+                        partial=a.partial)
     return 0
 
 

@@ -144,23 +144,10 @@ def main(argv=None) -> int:
     if args.rows < 1:
         p.error("--rows must be >= 1")
     a = va.open_or_exit(args.archive)
-    prefix = args.out or os.path.splitext(args.archive)[0] + "_series"
-    if prefix.endswith(".png"):
-        prefix = prefix[:-4]
-    descs = []
+    prefix = va.output_prefix(args.out, args.archive, "_series")
     with a:
-        for k, fig in enumerate(make_figures(a, args.rows)):
-            out = f"{prefix}_p{k + 1}.png"
-            try:
-                fig.savefig(out)
-            except OSError as e:
-                va.fail(f"cannot write '{out}': {e.strerror or e}")
-            descs.append(va.describe_figure(fig, out))
-        if args.describe:
-            va.print_description(descs, partial=a.partial)
-        else:
-            for d in descs:
-                print(d["file"])
+        va.save_figures(((f"{prefix}_p{k + 1}.png", fig) for k, fig in enumerate(make_figures(a, args.rows))),
+                        args.describe, partial=a.partial)
     return 0
 
 

@@ -186,14 +186,7 @@ def main(argv=None) -> int:
         except va.ArchiveError as e:
             va.fail(str(e))
         fig = make_figure(a, case, frame, args.velocity_scale)
-        try:
-            fig.savefig(out)
-        except OSError as e:
-            va.fail(f"cannot write '{out}': {e.strerror or e}")
-        if args.describe:
-            va.print_description([va.describe_figure(fig, out)], partial=a.partial, case=case, frame=frame)
-        else:
-            print(out)
+        va.save_figures([(out, fig)], args.describe, partial=a.partial, case=case, frame=frame)
     return 0
 
 

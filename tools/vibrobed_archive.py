@@ -675,3 +675,27 @@ def print_description(figures: list[dict], **extra) -> None:
     doc = {"figures": figures}
     doc.update(extra)
     print(json.dumps(doc, indent=1, ensure_ascii=False))
+
+
+def output_prefix(out: str | None, archive_path: str, suffix: str) -> str:
+    """--out without its .png, or ARCHIVE without .h5 + suffix."""
+    prefix = out or os.path.splitext(archive_path)[0] + suffix
+    return prefix[:-4] if prefix.endswith(".png") else prefix
+
+
+def save_figures(figures, describe: bool, **extra) -> None:
+    """Saves each (path, figure) (exit 1 with a message if one cannot be
+    written), then prints the paths, or with `describe` the JSON description
+    with `extra` (the plotting tools' --describe)."""
+    descs = []
+    for path, fig in figures:
+        try:
+            fig.savefig(path)
+        except OSError as e:
+            fail(f"cannot write '{path}': {e.strerror or e}")
+        descs.append(describe_figure(fig, path))
+    if describe:
+        print_description(descs, **extra)
+    else:
+        for d in descs:
+            print(d["file"])
