@@ -7,11 +7,10 @@ tools/env.sh. By hand:
     VIBROBED=build-rel/src/app/vibrobed /usr/bin/python3 -m pytest -q -m "not long" tests/reliability
     VIBROBED=build-rel/src/app/vibrobed /usr/bin/python3 -m pytest -q -s -m long tests/reliability   # the 20-kill chaos
 
-The helpers live in reliability_helpers.py (imported by the test modules); the
-process handling follows tests/app/conftest.py.
+The helpers live in reliability_helpers.py (imported by the test modules), on
+top of tests/common/vibrobed_testlib.py (shared with tests/app).
 """
 
-import signal
 
 import pytest
 
@@ -26,11 +25,7 @@ def pytest_configure(config):
 def _no_stray_jobs():
     """Whatever a test leaves running (after a failure) is killed, so it cannot touch later tests' files."""
     yield
-    while rh.LIVE_JOBS:
-        job = rh.LIVE_JOBS.pop()
-        if job.process.poll() is None or rh.session_pids(job.process.pid):
-            job.signal_all(signal.SIGKILL)
-            job.process.wait(timeout=30)
+    rh.kill_stray_jobs()
 
 
 @pytest.fixture(scope="session")
