@@ -21,89 +21,19 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-HARNESS=$ROOT/tools/slurm_local.sh
 BIN=${1:-${VIBROBED_BIN:-$ROOT/build/src/app/vibrobed}}
 PY=/usr/bin/python3
 SCENE=$ROOT/campaigns/scenes/maeno1995.toml
 CAMPAIGN_SBATCH=$ROOT/slurm/campaign.sbatch
 RERUN_SBATCH=$ROOT/slurm/rerun.sbatch
 
-WORK=$(mktemp -d /tmp/vbslurm-campaign.XXXXXX)
-DIR=$WORK/slurm   # the harness instance
-OUT=$WORK/out     # campaigns, archives and job logs
-mkdir -p "$OUT"
-chmod 0755 "$WORK" "$OUT"
+# shellcheck source=tests/slurm/slurm_test_lib.sh
+source "$ROOT/tests/slurm/slurm_test_lib.sh"
+slurm_test_init vbslurm-campaign   # WORK; DIR: the harness instance; OUT: campaigns, archives and job logs
+REF_PID=""   # the reference mpirun run in the background
 
-PASSED=0
-FAILED=0
-T0=$SECONDS
-REF_PID=""
-
-pass() { PASSED=$((PASSED + 1)); echo "PASS: $*"; }
-fail() { FAILED=$((FAILED + 1)); echo "FAIL: $*"; }
-note() { echo "  ... $*"; }
-check() {   # check DESCRIPTION COMMAND...: PASS if the command succeeds
-    local what=$1
-    shift
-    if "$@"; then pass "$what"; else fail "$what"; fi
-}
-
-diagnose() {   # diagnose [JOB_LOG...]
-    local f
-    for f in "$@"; do
-        [[ -e $f ]] || { echo "  (no file $f)"; continue; }
-        echo "  ----- $f (last 40 lines) -----"
-        tail -n 40 "$f" | sed 's/^/  | /'
-    done
-    echo "  ----- squeue -----"
-    squeue -o '%.6i %.16j %.3t %.10M %.10l %R' 2>&1 | sed 's/^/  | /' || true
-    if [[ -s $DIR/log/slurmctld.log ]]; then
-        echo "  ----- slurmctld.log (last 10 lines) -----"
-        tail -n 10 "$DIR/log/slurmctld.log" | sed 's/^/  | /'
-    fi
-}
-
-finish() {
-    local rc=$?
-    set +e
-    trap - EXIT
-    if ((rc != 0 && FAILED == 0)); then
-        fail "test script aborted (exit $rc) before finishing its checks"
-    fi
+finish_hook() {
     if [[ -n $REF_PID ]] && kill -0 "$REF_PID" 2>/dev/null; then kill "$REF_PID" 2>/dev/null; wait "$REF_PID" 2>/dev/null; fi
-    "$HARNESS" stop "$DIR" >/dev/null 2>&1
-    if ((FAILED == 0)); then
-        rm -rf "$WORK"
-    else
-        echo "(kept $WORK for inspection)"
-    fi
-    echo "run time: $((SECONDS - T0)) s"
-    echo "$PASSED passed, $FAILED failed"
-    ((FAILED == 0))
-    exit $?
-}
-trap finish EXIT
-trap 'exit 130' INT TERM
-
-# wait_grep FILE REGEX SECONDS: wait until FILE has a line matching REGEX (grep -E).
-wait_grep() {
-    local f=$1 re=$2 deadline=$((SECONDS + $3))
-    while ((SECONDS < deadline)); do
-        [[ -f $f ]] && grep -Eq -- "$re" "$f" && return 0
-        sleep 0.3
-    done
-    return 1
-}
-
-# wait_gone JOB SECONDS: wait until the job has left the queue (or is finished).
-wait_gone() {
-    local j=$1 deadline=$((SECONDS + $2)) st
-    while ((SECONDS < deadline)); do
-        st=$(squeue -h -j "$j" -o '%T' 2>/dev/null || true)
-        [[ -z $st || $st == COMPLETED || $st == CANCELLED || $st == FAILED || $st == TIMEOUT ]] && return 0
-        sleep 0.3
-    done
-    return 1
 }
 
 # status_field ARCHIVE KEY: a field of `vibrobed status --json`.

@@ -9,82 +9,9 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-HARNESS=$ROOT/tools/slurm_local.sh
-WORK=$(mktemp -d /tmp/vbslurm-test.XXXXXX)
-DIR=$WORK/slurm       # the harness instance
-OUT=$WORK/out         # what the jobs write
-mkdir -p "$OUT"
-chmod 0755 "$WORK" "$OUT"
-
-PASSED=0
-FAILED=0
-T0=$SECONDS
-
-pass() { PASSED=$((PASSED + 1)); echo "PASS: $*"; }
-fail() { FAILED=$((FAILED + 1)); echo "FAIL: $*"; }
-note() { echo "  ... $*"; }
-
-# Show what helps when a check fails: the job's own log, queue, node, daemon logs.
-diagnose() {   # diagnose [JOB_LOG...]
-    local f
-    for f in "$@"; do
-        [[ -e $f ]] || { echo "  (no file $f)"; continue; }
-        echo "  ----- $f -----"
-        sed 's/^/  | /' "$f" | tail -n 30
-    done
-    echo "  ----- squeue / sinfo -----"
-    squeue -o '%.6i %.10j %.3t %.10M %R' 2>&1 | sed 's/^/  | /' || true
-    sinfo -N -o '%N %T %E' 2>&1 | sed 's/^/  | /' || true
-    for f in "$DIR"/log/slurmctld.log "$DIR"/log/slurmd.log; do
-        [[ -s $f ]] || continue
-        echo "  ----- $f (last 15 lines) -----"
-        tail -n 15 "$f" | sed 's/^/  | /'
-    done
-}
-
-finish() {
-    local rc=$?
-    set +e
-    trap - EXIT
-    if ((rc != 0 && FAILED == 0)); then
-        fail "test script aborted (exit $rc) before finishing its checks"
-    fi
-    "$HARNESS" stop "$DIR" >/dev/null 2>&1
-    if ((FAILED == 0)); then
-        rm -rf "$WORK"
-    else
-        echo "(kept $WORK for inspection)"
-    fi
-    echo "run time: $((SECONDS - T0)) s"
-    echo "$PASSED passed, $FAILED failed"
-    ((FAILED == 0))
-    exit $?
-}
-trap finish EXIT
-trap 'exit 130' INT TERM
-
-# wait_lines FILE N SECONDS: wait until FILE has at least N lines.
-wait_lines() {
-    local f=$1 n=$2 t=$3 deadline=$((SECONDS + $3))
-    while ((SECONDS < deadline)); do
-        if [[ -f $f ]] && (($(wc -l <"$f") >= n)); then return 0; fi
-        sleep 0.5
-    done
-    return 1
-}
-
-# wait_gone JOB SECONDS: wait until the job has left the queue (or is finished).
-wait_gone() {
-    local j=$1 deadline=$((SECONDS + $2)) st
-    while ((SECONDS < deadline)); do
-        st=$(squeue -h -j "$j" -o '%T' 2>/dev/null || true)
-        [[ -z $st || $st == COMPLETED || $st == CANCELLED || $st == FAILED || $st == TIMEOUT ]] && return 0
-        sleep 0.5
-    done
-    return 1
-}
-
-job_state() { squeue -h -j "$1" -o '%T' 2>/dev/null || true; }
+# shellcheck source=tests/slurm/slurm_test_lib.sh
+source "$ROOT/tests/slurm/slurm_test_lib.sh"
+slurm_test_init vbslurm-test   # WORK; DIR: the harness instance; OUT: what the jobs write
 
 # ------------------------------------------------------------------ start ---
 echo "== start (instance in $DIR)"
