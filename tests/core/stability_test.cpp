@@ -297,8 +297,9 @@ constexpr double kImpactResidual = 3e-2;
 // At 10 x the grains do not bounce: they pass through each other (soft
 // contacts; seen from a relative speed of ~120 at some orientations), and
 // between ~150 and ~180 the strain exceeds 0.9 (0.93-0.98). Both are limits
-// of the model (k = 600), not of the integration: at 10 x only the numerical
-// properties are asserted, the intact criterion at 3 x.
+// of the model (k = 600), not of the integration. At 10 x the grains come
+// out intact (strain 0.34-0.57, not folded) but on the far side of each
+// other: intact is asserted at 3 x and 10 x, bouncing at 3 x only.
 TEST(Stability, HeadOnGrainImpacts) {
   for (const double factor : {3.0, 10.0}) {
     const double v = factor * kMaxVesselSpeed;
@@ -317,10 +318,8 @@ TEST(Stability, HeadOnGrainImpacts) {
       EXPECT_TRUE(r.failure.empty()) << name << ": " << r.failure;
       EXPECT_EQ(r.folded, 0) << name;
       EXPECT_LT(r.residual, kImpactResidual) << name;
-      if (factor <= 3.0) {
-        EXPECT_LT(r.max_strain, kPaperTornStrain) << name;
-        EXPECT_FALSE(passed) << name;
-      }
+      EXPECT_LT(r.max_strain, kPaperTornStrain) << name;
+      if (factor <= 3.0) EXPECT_FALSE(passed) << name;
     }
   }
 }
