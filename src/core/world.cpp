@@ -58,20 +58,23 @@ inline V2 Max(V2 m, V2 v) {
 // Streaming kernels take their arrays as __restrict parameters: GCC honours
 // restrict on parameters (not on local pointers) and then vectorises them.
 
-// v += h f; x += dt v; v* = v + h f.
+// v += h f; x += dt v; v* = v + h f, for particle i.
+inline void KickDriftAt(std::size_t i, double dt, double h, double* __restrict x, double* __restrict z,
+                        double* __restrict vx, double* __restrict vz, double* __restrict vsx, double* __restrict vsz,
+                        const double* __restrict fx, const double* __restrict fz) {
+  const double ax = h * fx[i], az = h * fz[i];
+  const double ux = vx[i] + ax, uz = vz[i] + az;
+  vx[i] = ux;
+  vz[i] = uz;
+  x[i] += dt * ux;
+  z[i] += dt * uz;
+  vsx[i] = ux + ax;
+  vsz[i] = uz + az;
+}
 void KickDrift(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z, double* __restrict vx,
                double* __restrict vz, double* __restrict vsx, double* __restrict vsz, const double* __restrict fx,
                const double* __restrict fz) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double ax = h * fx[i], az = h * fz[i];
-    const double ux = vx[i] + ax, uz = vz[i] + az;
-    vx[i] = ux;
-    vz[i] = uz;
-    x[i] += dt * ux;
-    z[i] += dt * uz;
-    vsx[i] = ux + ax;
-    vsz[i] = uz + az;
-  }
+  for (std::size_t i = 0; i < n; ++i) KickDriftAt(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
 }
 
 void Kick(std::size_t n, double h, double* __restrict vx, double* __restrict vz, const double* __restrict fx,
@@ -208,14 +211,7 @@ DisplacementMaxima KickDriftCheck(std::size_t n, double dt, double h, double* __
     scan.AddPair(i, px, pz);
   }
   for (; i < n; ++i) {
-    const double ax = h * fx[i], az = h * fz[i];
-    const double ux = vx[i] + ax, uz = vz[i] + az;
-    vx[i] = ux;
-    vz[i] = uz;
-    x[i] += dt * ux;
-    z[i] += dt * uz;
-    vsx[i] = ux + ax;
-    vsz[i] = uz + az;
+    KickDriftAt(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
     scan.AddOne(i, x[i], z[i]);
   }
   return scan.Result();

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
 import signal
 import subprocess
+import sys
 import time
 from html import escape as html_escape
 from pathlib import Path
@@ -17,6 +17,9 @@ import numpy as np
 import pytest
 
 import vibrobed_archive as va
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
+from vibrobed_testlib import signal_job, wait_session_gone  # noqa: E402 (jobs killed as a whole)
 from conftest import CAMPAIGN, CAMPAIGN_CASES, PARTIAL_REASON, run_tool
 from conftest import _env as conftest_env
 
@@ -25,39 +28,12 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 
-def session_pids(sid):
-    """Live processes of session `sid`: mpirun's and its ranks' (Open MPI gives each rank its own process group)."""
-    pids = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/stat") as stat_file:
-                stat = stat_file.read()
-        except OSError:
-            continue
-        fields = stat[stat.rindex(")") + 2:].split()
-        if int(fields[3]) == sid and fields[0] != "Z":
-            pids.append(int(entry))
-    return pids
-
-
 def kill_session(proc, timeout=30):
     """kill -9 of the whole job started in its own session, then wait until every rank is gone,
     so that no rank commits another case after the kill."""
-    deadline = time.time() + timeout
-    while True:
-        pids = session_pids(proc.pid)
-        if not pids:
-            break
-        for pid in pids:
-            try:
-                os.killpg(os.getpgid(pid), signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-        assert time.time() < deadline, f"processes of session {proc.pid} still alive after SIGKILL"
-        time.sleep(0.05)
+    signal_job(proc, signal.SIGKILL)
     proc.wait(timeout=timeout)
+    wait_session_gone(proc.pid, timeout)
 
 def assert_png(path, min_bytes=15_000):
     p = Path(path)
