@@ -42,23 +42,18 @@
 #include <string>
 #include <vector>
 
+#include "bench_clock.hpp"
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
+#include "vibrobed/core/single_contact.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {
 namespace {
 
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double WallSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using bench::CpuSeconds;
+using bench::WallSeconds;
 
 struct Cost {
   double cpu0 = CpuSeconds(), wall0 = WallSeconds();
@@ -127,87 +122,16 @@ Options Parse(int argc, char** argv) {
 
 // ---- Single contacts (SPEC 2, as tests/core/contact_test.cpp) ----
 
-enum class Target { kWallDisc, kFreeDisc, kPlate };
-
-const char* TargetName(Target t) {
-  return t == Target::kWallDisc ? "wall_disc" : t == Target::kFreeDisc ? "free_discs" : "plate";
-}
-
-struct Expected {
-  double e, time;
-};
-
-Expected Analytic(Target target) {
-  switch (target) {
-    case Target::kWallDisc:
-      return {std::exp(-std::numbers::pi / std::sqrt(599.0)), std::numbers::pi / std::sqrt(599.0)};
-    case Target::kFreeDisc:
-      return {std::exp(-2.0 * std::numbers::pi / std::sqrt(1196.0)), std::numbers::pi / std::sqrt(1196.0)};
-    case Target::kPlate:
-      return {1.0, std::numbers::pi / std::sqrt(1200.0)};
-  }
-  return {0, 0};
-}
-
-struct Bounce {
-  double e = std::nan(""), time = std::nan(""), dt = 0.0;
-  long steps = 0;
-};
-
-// One collision at approach speed 1 starting `lead` steps before contact.
-Bounce Collide(Target target, Integrator integrator, double dt_target, double lead) {
-  SceneDef s = scenes::Bare(target == Target::kFreeDisc ? 2 : 1, GrainShape::kDisc);
-  s.run.dt = dt_target;
-  s.run.integrator = integrator;
-  if (target == Target::kWallDisc) s.vessel.walls = WallKind::kDiscs;
-  if (target == Target::kPlate) s.plate.enabled = true;
-  World world(s);
-  const double dt = world.dt();
-  const double gap0 = lead * dt;
-  switch (target) {
-    case Target::kWallDisc: world.PlaceGrain(0, 45.0, 4.5 + gap0, 0.0, 0.0, -1.0); break;
-    case Target::kFreeDisc:
-      world.PlaceGrain(0, 0.0, 0.0, 0.0, 0.5, 0.0);
-      world.PlaceGrain(1, 6.0 + gap0, 0.0, 0.0, -0.5, 0.0);
-      break;
-    case Target::kPlate: world.PlaceGrain(0, 10.0, gap0, 0.0, 0.0, -1.0); break;
-  }
-  world.Refresh();
-  const ParticleArrays& p = world.particles();
-  auto gap = [&]() {
-    switch (target) {
-      case Target::kWallDisc: return std::hypot(p.x[0] - 45.0, p.z[0]) - 4.5;
-      case Target::kFreeDisc: return std::hypot(p.x[1] - p.x[0], p.z[1] - p.z[0]) - 6.0;
-      case Target::kPlate: return p.z[0];
-    }
-    return 0.0;
-  };
-  auto approach = [&]() { return target == Target::kFreeDisc ? p.vx[0] - p.vx[1] : -p.vz[0]; };
-  double t_in = std::nan(""), t_out = std::nan("");
-  double prev = gap();
-  Bounce b;
-  b.dt = dt;
-  for (long n = 0; n < 100000 && std::isnan(t_out); ++n) {
-    const double t0 = world.time();
-    world.Step();
-    ++b.steps;
-    const double now = gap();
-    if (std::isnan(t_in) && prev >= 0.0 && now < 0.0) t_in = t0 + dt * prev / (prev - now);
-    if (!std::isnan(t_in) && prev < 0.0 && now >= 0.0) t_out = t0 + dt * prev / (prev - now);
-    prev = now;
-  }
-  world.Steps(5);
-  b.e = -approach();
-  b.time = t_out - t_in;
-  return b;
-}
+using experiments::Bounce;
+using experiments::Collide;
+using Target = experiments::ContactTarget;
 
 int Contacts(const Options& o) {
   std::printf("target,integrator,dt_target,dt,e_ref,e_err_max,e_err_mean,time_ref,time_relerr_max,time_relerr_mean,"
               "phases,cpu_s,wall_s,steps_per_contact\n");
   constexpr int kPhases = 32;
   for (Target target : {Target::kWallDisc, Target::kFreeDisc, Target::kPlate}) {
-    const Expected ref = Analytic(target);
+    const experiments::ContactExpectation ref = experiments::AnalyticContact(target);
     for (Integrator integrator : {Integrator::kVerlet, Integrator::kGear}) {
       for (double dt_target : o.dts) {
         const Cost cost;
@@ -227,7 +151,7 @@ int Contacts(const Options& o) {
           t_sum += dtime;
         }
         if (good < kPhases) e_max = t_max = std::nan("");  // a contact never completed: unstable
-        std::printf("%s,%s,%.6g,%.9g,%.9g,%.6e,%.6e,%.9g,%.6e,%.6e,%d,%.6e,%.6e,%.1f\n", TargetName(target),
+        std::printf("%s,%s,%.6g,%.9g,%.9g,%.6e,%.6e,%.9g,%.6e,%.6e,%d,%.6e,%.6e,%.1f\n", experiments::ContactTargetName(target),
                     IntegratorName(integrator), dt_target, dt, ref.e, e_max, e_sum / std::max(good, 1), ref.time,
                     t_max, t_sum / std::max(good, 1), good, cost.cpu(), cost.wall(),
                     static_cast<double>(steps) / kPhases);

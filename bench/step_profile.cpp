@@ -10,8 +10,6 @@
 // Options: --scene paper|discs, --n N (discs), --warm P (settling periods,
 // default 5 for paper, 10 for discs), --periods P (timed, default 40 / 5),
 // --skin S (overrides the scene's neighbour skin), --no-flow, --json.
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +19,7 @@
 #include <optional>
 #include <string>
 
+#include "bench_clock.hpp"
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
 #include "vibrobed/core/scene_builders.hpp"
@@ -31,17 +30,8 @@
 namespace vibrobed {
 namespace {
 
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double MaxRssMiB() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
+using bench::CpuSeconds;
+using bench::MaxRssMiB;
 
 struct Options {
   std::string scene = "paper";

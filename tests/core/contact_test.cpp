@@ -11,99 +11,15 @@
 #include <tuple>
 
 #include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/core/single_contact.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {
 namespace {
 
-enum class Target { kWallDisc, kFreeDisc, kPlate };
-
-struct Expected {
-  double e;
-  double time;
-};
-
-// SPEC 2: e = exp(-pi gamma_eff / (2 omega_d)), contact time pi / omega_d,
-// omega_d = sqrt(k / mu - (gamma / 2 mu)^2); k = 600, gamma = 2, m = 1.
-Expected Analytic(Target target) {
-  switch (target) {
-    case Target::kWallDisc:  // mu = 1: omega_d = sqrt(599)
-      return {std::exp(-std::numbers::pi / std::sqrt(599.0)), std::numbers::pi / std::sqrt(599.0)};
-    case Target::kFreeDisc:  // mu = 1/2: omega_d = sqrt(1200 - 4)
-      return {std::exp(-2.0 * std::numbers::pi / std::sqrt(1196.0)), std::numbers::pi / std::sqrt(1196.0)};
-    case Target::kPlate:  // undamped k' = 1200
-      return {1.0, std::numbers::pi / std::sqrt(1200.0)};
-  }
-  return {0, 0};
-}
-
-struct Bounce {
-  double e = 0.0;
-  double time = 0.0;
-  double dt = 0.0;
-};
-
-// One collision at approach speed v0 = 1 starting `lead` steps before contact;
-// the fractional part of `lead` sets where the contact starts within a step.
-Bounce Collide(Target target, Integrator integrator, double dt_target, double lead) {
-  SceneDef s = scenes::Bare(target == Target::kFreeDisc ? 2 : 1, GrainShape::kDisc);
-  s.grains.disc_radius = 3.0;
-  s.run.dt = dt_target;
-  s.run.integrator = integrator;
-  if (target == Target::kWallDisc) s.vessel.walls = WallKind::kDiscs;
-  if (target == Target::kPlate) s.plate.enabled = true;
-  World world(s);
-  const double dt = world.dt();
-  const double v0 = 1.0;
-  const double gap0 = v0 * lead * dt;
-  switch (target) {
-    case Target::kWallDisc:  // above the bottom-row vessel disc at x = 45; c-v rest length 4.5
-      world.PlaceGrain(0, 45.0, 4.5 + gap0, 0.0, 0.0, -v0);
-      break;
-    case Target::kFreeDisc:
-      world.PlaceGrain(0, 0.0, 0.0, 0.0, 0.5 * v0, 0.0);
-      world.PlaceGrain(1, 6.0 + gap0, 0.0, 0.0, -0.5 * v0, 0.0);
-      break;
-    case Target::kPlate:  // the plate acts on the centre, below the bottom line z = 0
-      world.PlaceGrain(0, 10.0, gap0, 0.0, 0.0, -v0);
-      break;
-  }
-  world.Refresh();
-  const ParticleArrays& p = world.particles();
-  auto gap = [&]() {
-    switch (target) {
-      case Target::kWallDisc: return std::hypot(p.x[0] - 45.0, p.z[0]) - 4.5;
-      case Target::kFreeDisc: return std::hypot(p.x[1] - p.x[0], p.z[1] - p.z[0]) - 6.0;
-      case Target::kPlate: return p.z[0];
-    }
-    return 0.0;
-  };
-  auto approach = [&]() {
-    switch (target) {
-      case Target::kWallDisc: return -p.vz[0];
-      case Target::kFreeDisc: return p.vx[0] - p.vx[1];
-      case Target::kPlate: return -p.vz[0];
-    }
-    return 0.0;
-  };
-  double t_in = std::nan(""), t_out = std::nan("");
-  double prev = gap();
-  for (long n = 0; n < 100000 && std::isnan(t_out); ++n) {
-    const double t0 = world.time();
-    world.Step();
-    const double now = gap();
-    // Linear interpolation of the zero crossing between the two steps.
-    if (std::isnan(t_in) && prev >= 0.0 && now < 0.0) t_in = t0 + dt * prev / (prev - now);
-    if (!std::isnan(t_in) && prev < 0.0 && now >= 0.0) t_out = t0 + dt * prev / (prev - now);
-    prev = now;
-  }
-  world.Steps(5);  // free flight again: the velocity is constant
-  Bounce b;
-  b.e = -approach() / v0;
-  b.time = t_out - t_in;
-  b.dt = dt;
-  return b;
-}
+using experiments::Bounce;
+using experiments::Collide;
+using Target = experiments::ContactTarget;
 
 const char* Name(Target t) {
   return t == Target::kWallDisc ? "wall disc" : t == Target::kFreeDisc ? "free discs" : "plate";
@@ -116,7 +32,7 @@ struct Errors {
   double e = 0.0, time = 0.0, dt = 0.0;
 };
 Errors WorstErrors(Target target, Integrator integrator, double dt_target) {
-  const Expected ref = Analytic(target);
+  const experiments::ContactExpectation ref = experiments::AnalyticContact(target);
   Errors err;
   constexpr int kPhases = 32;
   for (int k = 0; k < kPhases; ++k) {
