@@ -127,8 +127,9 @@ using experiments::Collide;
 using Target = experiments::ContactTarget;
 
 int Contacts(const Options& o) {
-  std::printf("target,integrator,dt_target,dt,e_ref,e_err_max,e_err_mean,time_ref,time_relerr_max,time_relerr_mean,"
-              "phases,cpu_s,wall_s,steps_per_contact\n");
+  std::printf(
+      "target,integrator,dt_target,dt,e_ref,e_err_max,e_err_mean,time_ref,time_relerr_max,time_relerr_mean,"
+      "phases,cpu_s,wall_s,steps_per_contact\n");
   constexpr int kPhases = 32;
   for (Target target : {Target::kWallDisc, Target::kFreeDisc, Target::kPlate}) {
     const experiments::ContactExpectation ref = experiments::AnalyticContact(target);
@@ -151,10 +152,10 @@ int Contacts(const Options& o) {
           t_sum += dtime;
         }
         if (good < kPhases) e_max = t_max = std::nan("");  // a contact never completed: unstable
-        std::printf("%s,%s,%.6g,%.9g,%.9g,%.6e,%.6e,%.9g,%.6e,%.6e,%d,%.6e,%.6e,%.1f\n", experiments::ContactTargetName(target),
-                    IntegratorName(integrator), dt_target, dt, ref.e, e_max, e_sum / std::max(good, 1), ref.time,
-                    t_max, t_sum / std::max(good, 1), good, cost.cpu(), cost.wall(),
-                    static_cast<double>(steps) / kPhases);
+        std::printf("%s,%s,%.6g,%.9g,%.9g,%.6e,%.6e,%.9g,%.6e,%.6e,%d,%.6e,%.6e,%.1f\n",
+                    experiments::ContactTargetName(target), IntegratorName(integrator), dt_target, dt, ref.e, e_max,
+                    e_sum / std::max(good, 1), ref.time, t_max, t_sum / std::max(good, 1), good, cost.cpu(),
+                    cost.wall(), static_cast<double>(steps) / kPhases);
         std::fflush(stdout);
       }
     }
@@ -308,9 +309,10 @@ int Trajectory(const Options& o) {
   gear.run.integrator = Integrator::kGear;
   const RunOutcome ref = RunFrom(start, gear, n_ref, periods, horizons, false);
   const RunOutcome ref_v = RunFrom(start, base, n_ref, periods, horizons, false);
-  std::printf("integrator,dt_target,dt,steps_per_period,horizon_periods,warm_periods,rms_dx,median_dx,max_dx,ref_dt,"
-              "ref_gap_rms,ref_gap_max,cpu_s_per_period,wall_s_per_period,builds,energy_residual,max_strain,"
-              "energy_cpu_s_per_period,failure\n");
+  std::printf(
+      "integrator,dt_target,dt,steps_per_period,horizon_periods,warm_periods,rms_dx,median_dx,max_dx,ref_dt,"
+      "ref_gap_rms,ref_gap_max,cpu_s_per_period,wall_s_per_period,builds,energy_residual,max_strain,"
+      "energy_cpu_s_per_period,failure\n");
   std::vector<Difference> floor;
   for (std::size_t h = 0; h < horizons.size(); ++h) {
     floor.push_back(Compare(ref.at[h], ref_v.at[h]));
@@ -340,8 +342,9 @@ int Trajectory(const Options& o) {
       const RunOutcome energy = RunFrom(start, s, ns[k], periods, horizons, true);
       const std::string failure = run.failure.empty() ? energy.failure : run.failure;
       for (std::size_t h = 0; h < horizons.size(); ++h) {
-        const Difference d = h < run.at.size() && run.failure.empty() ? Compare(run.at[h], ref.at[h])
-                                                                      : Difference{std::nan(""), std::nan(""), std::nan("")};
+        const Difference d = h < run.at.size() && run.failure.empty()
+                                 ? Compare(run.at[h], ref.at[h])
+                                 : Difference{std::nan(""), std::nan(""), std::nan("")};
         std::printf("%s,%.6g,%.9g,%ld,%g,%g,%.6e,%.6e,%.6e,%.9g,%.6e,%.6e,%.6e,%.6e,%ld,%.6e,%.6f,%.6e,%s\n",
                     IntegratorName(integrator), o.dts[k], dt_of(ns[k]), ns[k], horizons[h], o.warm, d.rms, d.median,
                     d.max, dt_ref, floor[h].rms, floor[h].max, run.cpu_s / periods, run.wall_s / periods, run.builds,
@@ -388,8 +391,9 @@ int Skin(const Options& o) {
     std::fprintf(stderr, "accuracy: round-off control (x[0] + 1e-13): max |dx| %.3e after %ld steps\n", control,
                  o.check_steps);
   }
-  std::printf("skin,periods,steps,cpu_s,wall_s,cpu_s_per_period,builds,wall_builds,second_builds,steps_per_build,"
-              "check_steps,max_dx_vs_skin1,max_dx_vs_brute,identical_to_skin1,roundoff_control_max_dx,failure\n");
+  std::printf(
+      "skin,periods,steps,cpu_s,wall_s,cpu_s_per_period,builds,wall_builds,second_builds,steps_per_build,"
+      "check_steps,max_dx_vs_skin1,max_dx_vs_brute,identical_to_skin1,roundoff_control_max_dx,failure\n");
   for (double skin : o.skins) {
     SceneDef s = base;
     s.neighbour.skin = skin;
@@ -420,10 +424,10 @@ int Skin(const Options& o) {
       if (c == ',') c = ';';
     }
     std::fprintf(stderr, "accuracy: skin %.3g: %.2f s cpu, %ld builds\n", skin, best_cpu, builds);
-    std::printf("%.6g,%g,%ld,%.6e,%.6e,%.6e,%ld,%ld,%ld,%.3f,%ld,%.6e,%.6e,%d,%.6e,%s\n", skin, periods, steps, best_cpu,
-                best_wall, best_cpu / periods, builds, wall_builds, second_builds,
-                builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0, o.check_steps,
-                vs_unit.max, vs_brute.max, identical ? 1 : 0, control, failure.c_str());
+    std::printf("%.6g,%g,%ld,%.6e,%.6e,%.6e,%ld,%ld,%ld,%.3f,%ld,%.6e,%.6e,%d,%.6e,%s\n", skin, periods, steps,
+                best_cpu, best_wall, best_cpu / periods, builds, wall_builds, second_builds,
+                builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0, o.check_steps, vs_unit.max,
+                vs_brute.max, identical ? 1 : 0, control, failure.c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -54,7 +54,8 @@ void TimePeriods(benchmark::State& state, World world, long periods, bool flow) 
     if (world.failure()) state.SkipWithError(world.failure()->reason.c_str());
   }
   const double subs = static_cast<double>(world.particles().size());
-  state.counters["sub_particle_steps_per_s"] = benchmark::Counter(subs * static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["sub_particle_steps_per_s"] =
+      benchmark::Counter(subs * static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["ns_per_sub_particle_step"] =
       benchmark::Counter(subs * static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["max_rss_MiB"] = MaxRssMiB();
@@ -75,13 +76,26 @@ void BM_PaperCaseEffect(benchmark::State& state) {
   SceneDef scene = scenes::Maeno1995(5.0, 3.0, 30.0);
   bool flow = true;
   switch (variant) {
-    case kFull: break;
-    case kNoTube: scene.tube.enabled = false; break;
-    case kNoFlow: flow = false; break;
-    case kMonitorsOff: scene.measure.monitors = false; break;
-    case kEnergyOn: scene.measure.energy = true; break;
-    case kNoContainment: scene.containment.enabled = false; break;
-    case kGear: scene.run.integrator = Integrator::kGear; break;
+    case kFull:
+      break;
+    case kNoTube:
+      scene.tube.enabled = false;
+      break;
+    case kNoFlow:
+      flow = false;
+      break;
+    case kMonitorsOff:
+      scene.measure.monitors = false;
+      break;
+    case kEnergyOn:
+      scene.measure.energy = true;
+      break;
+    case kNoContainment:
+      scene.containment.enabled = false;
+      break;
+    case kGear:
+      scene.run.integrator = Integrator::kGear;
+      break;
   }
   static const char* kLabels[] = {"full", "no_tube", "no_flow", "monitors_off", "energy_on", "no_containment", "gear"};
   state.SetLabel(kLabels[variant]);
@@ -129,7 +143,8 @@ void BM_PaperCaseProfile(benchmark::State& state) {
     state.counters[std::string("share_") + std::string(kPhaseNames[k])] =
         (world.profile().seconds[k] - before.seconds[k]) / total;
   }
-  state.counters["ns_per_sub_particle_step"] = benchmark::Counter(subs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_sub_particle_step"] =
+      benchmark::Counter(subs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["ns_per_pair_evaluation"] =
       benchmark::Counter(evaluations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["max_rss_MiB"] = MaxRssMiB();

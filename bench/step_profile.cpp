@@ -172,23 +172,26 @@ int Main(int argc, char** argv) {
   const double ns_eval_step = 1e9 * wall_s / evals;
   const double ns_eval_force = 1e9 * force_s / evals;
   const double ns_pair = mobile_pairs > 0 ? 1e9 * phase[static_cast<int>(Phase::kPairs)] / mobile_pairs : 0.0;
-  const double ns_bond = bonds > 0 ? 1e9 * phase[static_cast<int>(Phase::kBonds)] / (bonds * static_cast<double>(steps)) : 0.0;
+  const double ns_bond =
+      bonds > 0 ? 1e9 * phase[static_cast<int>(Phase::kBonds)] / (bonds * static_cast<double>(steps)) : 0.0;
   const std::string hash = HashToHex(StateHash(world));
 
   if (o.json) {
-    std::printf("{\"scene\":\"%s\",\"sub_particles\":%.0f,\"steps\":%ld,\"skin\":%g,\"wall_s\":%.6f,\"cpu_s\":%.6f,"
-                "\"sub_particle_steps_per_s_wall\":%.6e,\"sub_particle_steps_per_s_cpu\":%.6e,"
-                "\"ns_per_sub_particle_step_wall\":%.3f,\"ns_per_sub_particle_step_cpu\":%.3f,"
-                "\"ns_per_pair_evaluation_step\":%.3f,\"ns_per_pair_evaluation_force\":%.3f,"
-                "\"ns_per_grain_pair\":%.3f,\"ns_per_spring\":%.3f,"
-                "\"steps_per_full_rebuild\":%.3f,\"steps_per_lab_rebuild\":%.3f,"
-                "\"mobile_pairs_per_step\":%.1f,\"grain_contacts_per_step\":%.1f,\"wall_pairs_per_step\":%.1f,\"springs_per_step\":%.0f,"
-                "\"max_rss_MiB\":%.2f,\"state_hash\":\"%s\",\"phase_s\":{",
-                o.scene.c_str(), subs, steps, scene.neighbour.skin, wall_s, cpu_s, sub_steps / wall_s, sub_steps / cpu_s,
-                ns_sub_wall, ns_sub_cpu, ns_eval_step, ns_eval_force, ns_pair, ns_bond,
-                builds > 0 ? static_cast<double>(steps) / builds : 0.0, second > 0 ? static_cast<double>(steps) / second : 0.0,
-                mobile_pairs / static_cast<double>(steps), contacts_per_step, wall_pairs / static_cast<double>(steps), bonds, MaxRssMiB(),
-                hash.c_str());
+    std::printf(
+        "{\"scene\":\"%s\",\"sub_particles\":%.0f,\"steps\":%ld,\"skin\":%g,\"wall_s\":%.6f,\"cpu_s\":%.6f,"
+        "\"sub_particle_steps_per_s_wall\":%.6e,\"sub_particle_steps_per_s_cpu\":%.6e,"
+        "\"ns_per_sub_particle_step_wall\":%.3f,\"ns_per_sub_particle_step_cpu\":%.3f,"
+        "\"ns_per_pair_evaluation_step\":%.3f,\"ns_per_pair_evaluation_force\":%.3f,"
+        "\"ns_per_grain_pair\":%.3f,\"ns_per_spring\":%.3f,"
+        "\"steps_per_full_rebuild\":%.3f,\"steps_per_lab_rebuild\":%.3f,"
+        "\"mobile_pairs_per_step\":%.1f,\"grain_contacts_per_step\":%.1f,\"wall_pairs_per_step\":%.1f,\"springs_per_"
+        "step\":%.0f,"
+        "\"max_rss_MiB\":%.2f,\"state_hash\":\"%s\",\"phase_s\":{",
+        o.scene.c_str(), subs, steps, scene.neighbour.skin, wall_s, cpu_s, sub_steps / wall_s, sub_steps / cpu_s,
+        ns_sub_wall, ns_sub_cpu, ns_eval_step, ns_eval_force, ns_pair, ns_bond,
+        builds > 0 ? static_cast<double>(steps) / builds : 0.0, second > 0 ? static_cast<double>(steps) / second : 0.0,
+        mobile_pairs / static_cast<double>(steps), contacts_per_step, wall_pairs / static_cast<double>(steps), bonds,
+        MaxRssMiB(), hash.c_str());
     for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) {
       std::printf("%s\"%s\":%.6f", k ? "," : "", std::string(kPhaseNames[k]).c_str(), phase[k]);
     }
@@ -202,10 +205,13 @@ int Main(int argc, char** argv) {
               ns_sub_cpu, sub_steps / wall_s);
   std::printf("  per step: %.0f springs, %.1f grain pairs listed (%.1f in contact), %.1f wall pairs listed\n", bonds,
               mobile_pairs / static_cast<double>(steps), contacts_per_step, wall_pairs / static_cast<double>(steps));
-  std::printf("  %.2f ns per pair evaluation (whole step), %.2f ns (force phases only); %.2f ns per grain pair, %.2f ns per spring\n",
-              ns_eval_step, ns_eval_force, ns_pair, ns_bond);
+  std::printf(
+      "  %.2f ns per pair evaluation (whole step), %.2f ns (force phases only); %.2f ns per grain pair, %.2f ns per "
+      "spring\n",
+      ns_eval_step, ns_eval_force, ns_pair, ns_bond);
   std::printf("  full rebuild every %.2f steps, lab-wall rebuild every %.2f steps\n",
-              builds > 0 ? static_cast<double>(steps) / builds : 0.0, second > 0 ? static_cast<double>(steps) / second : 0.0);
+              builds > 0 ? static_cast<double>(steps) / builds : 0.0,
+              second > 0 ? static_cast<double>(steps) / second : 0.0);
   std::printf("  phases (share of the profiled %.3f s):\n", phase_total);
   for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) {
     std::printf("    %-11s %8.3f s  %5.1f %%  %6.2f ns per sub-particle step\n", std::string(kPhaseNames[k]).c_str(),

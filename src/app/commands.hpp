@@ -12,7 +12,7 @@ struct RunOptions {
   std::vector<std::string> overrides;  // "section.key=value"
   std::optional<long long> seed;
   bool json = false;
-  std::optional<std::string> out;      // archive of one case
+  std::optional<std::string> out;  // archive of one case
   std::string command_line;
 };
 

@@ -17,10 +17,18 @@ std::string JsonString(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           out += fmt::format("\\u{:04x}", static_cast<int>(c));
@@ -58,8 +66,8 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r) {
       JsonNumber(r.final_kinetic_energy), JsonNumber(r.delta_z_mean), JsonNumber(r.delta_z_sem),
       JsonNumber(r.initial_delta_z), JsonNumber(r.z_outside_mean), JsonNumber(r.I), JsonNumber(r.I_per_period),
       r.window_periods, overlap, JsonNumber(m.max_spring_strain), m.containment_activations, m.max_grains_outside,
-      m.max_tunnelling, JsonNumber(m.mean_tunnelling), m.max_below_bottom, m.max_folded_grains, JsonNumber(m.energy_residual),
-      m.neighbour_builds, profile);
+      m.max_tunnelling, JsonNumber(m.mean_tunnelling), m.max_below_bottom, m.max_folded_grains,
+      JsonNumber(m.energy_residual), m.neighbour_builds, profile);
 }
 
 }  // namespace vibrobed::app

@@ -1,9 +1,7 @@
 // vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, status.
 #include <CLI/CLI.hpp>
-
 #include <boost/mpi/communicator.hpp>
 #include <boost/mpi/environment.hpp>
-
 #include <cstdio>
 
 #include "commands.hpp"
@@ -56,7 +54,8 @@ int main(int argc, char** argv) {
   rerun_cmd->add_option("archive", archive_path, "campaign archive")->required();
   auto* failed_opt = rerun_cmd->add_flag("--failed", selection.failed, "rerun every failed case");
   auto* case_opt = rerun_cmd->add_option("--case", selection.case_ids, "rerun these case ids");
-  auto* where_opt = rerun_cmd->add_option("--where", selection.where, "rerun cases matching, e.g. 'gamma==7 && omega==3'");
+  auto* where_opt =
+      rerun_cmd->add_option("--where", selection.where, "rerun cases matching, e.g. 'gamma==7 && omega==3'");
   add_runner_options(rerun_cmd);
 
   bool status_json = false;

@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <boost/mpi/environment.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,8 +51,8 @@ class ProgressLine {
 
 std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
   std::string text = "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"" + scene.name +
-                     "\"\nscene = \"" + fs::absolute(o.scene_file).string() + "\"\nreplicas = 1\nseed = " +
-                     std::to_string(scene.run.seed) + "\n";
+                     "\"\nscene = \"" + fs::absolute(o.scene_file).string() +
+                     "\"\nreplicas = 1\nseed = " + std::to_string(scene.run.seed) + "\n";
   if (!o.overrides.empty()) {
     text += "[set]\n";
     for (const auto& kv : o.overrides) {
@@ -78,8 +77,11 @@ void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::str
   layout.sub_particles = r.snapshots.empty() ? 0 : static_cast<std::int64_t>(r.snapshots.front().x.size());
   layout.attempt_capacity = 4;
   const campaign::BuildInfo build = campaign::CurrentBuildInfo(true);
-  archive::Provenance prov{scene.name, SynthesizedCampaign(o, scene), scene_text, build.git_commit, build.git_dirty,
-                           build.compiler, build.mpi_version, build.hdf5_version, scene.run.seed};
+  archive::Provenance prov{scene.name,        SynthesizedCampaign(o, scene),
+                           scene_text,        build.git_commit,
+                           build.git_dirty,   build.compiler,
+                           build.mpi_version, build.hdf5_version,
+                           scene.run.seed};
   archive::CasePlan plan;
   plan.seed = scene.run.seed;
   plan.gamma = scene.drive.gamma;
@@ -91,12 +93,13 @@ void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::str
     archive::Archive a = archive::Archive::Create(partial, MPI_COMM_SELF, layout, prov, {plan}, {{}});
     const std::string host = campaign::HostName();
     const std::int64_t run_row = a.ReserveRows(1);
-    a.WriteRun(run_row, {"run", o.command_line, start, end, 1, build.git_commit, r.status == CaseStatus::kDone ? 0 : kExitCaseFailed});
+    a.WriteRun(run_row, {"run", o.command_line, start, end, 1, build.git_commit,
+                         r.status == CaseStatus::kDone ? 0 : kExitCaseFailed});
     a.WriteResult(0, r, 0, host, start, end);
-    a.WriteAttempt(0, {0, static_cast<int>(run_row), static_cast<int>(r.status), r.reason, 0, host, start, end, end - start});
+    a.WriteAttempt(
+        0, {0, static_cast<int>(run_row), static_cast<int>(r.status), r.reason, 0, host, start, end, end - start});
     a.WriteStatus(0, r.status, r.reason);
-    const std::vector<archive::Aggregate> agg =
-        archive::ComputeAggregates(a.ReadSummary(), 1);
+    const std::vector<archive::Aggregate> agg = archive::ComputeAggregates(a.ReadSummary(), 1);
     a.WriteAggregates(agg);
     a.Flush();
     a.Close();
@@ -195,7 +198,8 @@ int RunOneCase(const RunOptions& o) {
     if (std::isfinite(r.delta_z_mean)) {
       std::printf("  delta z = %.3f +- %.3f (initial %.3f)\n", r.delta_z_mean, r.delta_z_sem, r.initial_delta_z);
     }
-    if (std::isfinite(r.I)) std::printf("  I = %.0f over %d periods (%.1f per period)\n", r.I, r.window_periods, r.I_per_period);
+    if (std::isfinite(r.I))
+      std::printf("  I = %.0f over %d periods (%.1f per period)\n", r.I, r.window_periods, r.I_per_period);
   }
   return r.status == CaseStatus::kDone ? campaign::kExitDone : kExitCaseFailed;
 }

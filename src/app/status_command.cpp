@@ -58,26 +58,29 @@ int PrintStatus(const std::string& path, bool json) {
     };
     const std::string name = a.RootAttribute("campaign_name");
     if (json) {
-      std::printf("{\"archive\":%s,\"campaign\":%s,\"cases\":%lld,\"pending\":%d,\"running\":%d,\"done\":%d,\"failed\":%d,"
-                  "\"complete\":%s,\"aggregates\":[",
-                  JsonString(path).c_str(), JsonString(name).c_str(), static_cast<long long>(l.cases), counts[0],
-                  counts[1], counts[2], counts[3], counts[0] + counts[1] == 0 ? "true" : "false");
+      std::printf(
+          "{\"archive\":%s,\"campaign\":%s,\"cases\":%lld,\"pending\":%d,\"running\":%d,\"done\":%d,\"failed\":%d,"
+          "\"complete\":%s,\"aggregates\":[",
+          JsonString(path).c_str(), JsonString(name).c_str(), static_cast<long long>(l.cases), counts[0], counts[1],
+          counts[2], counts[3], counts[0] + counts[1] == 0 ? "true" : "false");
       for (std::size_t g = 0; g < agg.size(); ++g) {
         const auto& r = agg[g];
         std::printf("%s{\"grid_index\":%zu,\"params\":[", g ? "," : "", g);
         const auto v = grid_values(static_cast<std::int64_t>(g));
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) std::printf("%s%s", k ? "," : "", JsonNumber(v[k]).c_str());
-        std::printf("],\"delta_z_mean\":%s,\"delta_z_sd\":%s,\"delta_z_sem\":%s,\"delta_z_n\":%d,\"I_mean\":%s,"
-                    "\"I_sd\":%s,\"I_sem\":%s,\"I_n\":%d,\"done\":%d,\"failed\":%d}",
-                    JsonNumber(r.delta_z_mean).c_str(), JsonNumber(r.delta_z_sd).c_str(),
-                    JsonNumber(r.delta_z_sem).c_str(), r.delta_z_n, JsonNumber(r.I_mean).c_str(),
-                    JsonNumber(r.I_sd).c_str(), JsonNumber(r.I_sem).c_str(), r.I_n, r.done, r.failed);
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k)
+          std::printf("%s%s", k ? "," : "", JsonNumber(v[k]).c_str());
+        std::printf(
+            "],\"delta_z_mean\":%s,\"delta_z_sd\":%s,\"delta_z_sem\":%s,\"delta_z_n\":%d,\"I_mean\":%s,"
+            "\"I_sd\":%s,\"I_sem\":%s,\"I_n\":%d,\"done\":%d,\"failed\":%d}",
+            JsonNumber(r.delta_z_mean).c_str(), JsonNumber(r.delta_z_sd).c_str(), JsonNumber(r.delta_z_sem).c_str(),
+            r.delta_z_n, JsonNumber(r.I_mean).c_str(), JsonNumber(r.I_sd).c_str(), JsonNumber(r.I_sem).c_str(), r.I_n,
+            r.done, r.failed);
       }
       std::printf("]}\n");
       return 0;
     }
-    std::printf("archive  %s  (campaign '%s', %lld cases = %lld grid points x %d replicas)\n", path.c_str(), name.c_str(),
-                static_cast<long long>(l.cases), static_cast<long long>(l.grid_points), l.replicas);
+    std::printf("archive  %s  (campaign '%s', %lld cases = %lld grid points x %d replicas)\n", path.c_str(),
+                name.c_str(), static_cast<long long>(l.cases), static_cast<long long>(l.grid_points), l.replicas);
     std::printf("progress %d done, %d failed, %d running, %d pending%s\n", counts[2], counts[3], counts[1], counts[0],
                 counts[0] + counts[1] == 0 ? "  (complete)" : "  (incomplete: vibrobed resume continues it)");
     if (!failures.empty()) {
@@ -91,8 +94,9 @@ int PrintStatus(const std::string& path, bool json) {
     std::printf("  %-40s %-22s %-26s %s\n", "grid point", "delta z", "I", "done/failed");
     for (std::size_t g = 0; g < agg.size(); ++g) {
       const auto& r = agg[g];
-      std::printf("  %-40s %-22s %-26s %d/%d\n", ParamLabel(l.axis_keys, grid_values(static_cast<std::int64_t>(g))).c_str(),
-                  PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(), r.done, r.failed);
+      std::printf(
+          "  %-40s %-22s %-26s %d/%d\n", ParamLabel(l.axis_keys, grid_values(static_cast<std::int64_t>(g))).c_str(),
+          PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(), r.done, r.failed);
     }
     return 0;
   } catch (const archive::ArchiveError& e) {

@@ -3,8 +3,8 @@
 #include <H5FDmpio.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -20,21 +20,31 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 hid_t NativeType(ColumnType type) {
   switch (type) {
-    case ColumnType::kF64: return H5T_NATIVE_DOUBLE;
-    case ColumnType::kI64: return H5T_NATIVE_INT64;
-    case ColumnType::kI32: return H5T_NATIVE_INT32;
-    case ColumnType::kU64: return H5T_NATIVE_UINT64;
-    default: return -1;
+    case ColumnType::kF64:
+      return H5T_NATIVE_DOUBLE;
+    case ColumnType::kI64:
+      return H5T_NATIVE_INT64;
+    case ColumnType::kI32:
+      return H5T_NATIVE_INT32;
+    case ColumnType::kU64:
+      return H5T_NATIVE_UINT64;
+    default:
+      return -1;
   }
 }
 
 std::size_t StringSize(ColumnType type) {
   switch (type) {
-    case ColumnType::kReason: return kReasonLength;
-    case ColumnType::kHost: return kHostLength;
-    case ColumnType::kCommand: return kCommandLength;
-    case ColumnType::kKind: return 16;
-    default: return 0;
+    case ColumnType::kReason:
+      return kReasonLength;
+    case ColumnType::kHost:
+      return kHostLength;
+    case ColumnType::kCommand:
+      return kCommandLength;
+    case ColumnType::kKind:
+      return 16;
+    default:
+      return 0;
   }
 }
 
@@ -42,20 +52,32 @@ std::vector<hsize_t> DimsOf(ColumnShape shape, const Layout& l) {
   const auto n = static_cast<hsize_t>(l.cases);
   const auto axes = static_cast<hsize_t>(std::max<std::size_t>(1, l.axis_keys.size()));
   switch (shape) {
-    case ColumnShape::kCases: return {n};
-    case ColumnShape::kCaseAxes: return {n, axes};
-    case ColumnShape::kCasePeriods: return {n, static_cast<hsize_t>(l.max_periods)};
-    case ColumnShape::kCaseWindow: return {n, static_cast<hsize_t>(l.max_window)};
-    case ColumnShape::kCaseFlow: return {n, static_cast<hsize_t>(l.flow_nz), static_cast<hsize_t>(l.flow_nx)};
-    case ColumnShape::kCaseOverlap: return {n, static_cast<hsize_t>(kPairClassCount)};
-    case ColumnShape::kCasePhases: return {n, static_cast<hsize_t>(Phase::kCount)};
-    case ColumnShape::kCaseFrames: return {n, static_cast<hsize_t>(l.snapshot_frames)};
+    case ColumnShape::kCases:
+      return {n};
+    case ColumnShape::kCaseAxes:
+      return {n, axes};
+    case ColumnShape::kCasePeriods:
+      return {n, static_cast<hsize_t>(l.max_periods)};
+    case ColumnShape::kCaseWindow:
+      return {n, static_cast<hsize_t>(l.max_window)};
+    case ColumnShape::kCaseFlow:
+      return {n, static_cast<hsize_t>(l.flow_nz), static_cast<hsize_t>(l.flow_nx)};
+    case ColumnShape::kCaseOverlap:
+      return {n, static_cast<hsize_t>(kPairClassCount)};
+    case ColumnShape::kCasePhases:
+      return {n, static_cast<hsize_t>(Phase::kCount)};
+    case ColumnShape::kCaseFrames:
+      return {n, static_cast<hsize_t>(l.snapshot_frames)};
     case ColumnShape::kCaseFrameParticles:
       return {n, static_cast<hsize_t>(l.snapshot_frames), static_cast<hsize_t>(l.sub_particles)};
-    case ColumnShape::kGrid: return {static_cast<hsize_t>(l.grid_points)};
-    case ColumnShape::kGridAxes: return {static_cast<hsize_t>(l.grid_points), axes};
-    case ColumnShape::kAttempts: return {static_cast<hsize_t>(l.attempt_capacity)};
-    case ColumnShape::kRuns: return {1};
+    case ColumnShape::kGrid:
+      return {static_cast<hsize_t>(l.grid_points)};
+    case ColumnShape::kGridAxes:
+      return {static_cast<hsize_t>(l.grid_points), axes};
+    case ColumnShape::kAttempts:
+      return {static_cast<hsize_t>(l.attempt_capacity)};
+    case ColumnShape::kRuns:
+      return {1};
   }
   return {n};
 }
@@ -149,9 +171,7 @@ std::string FixedString(const std::string& s, std::size_t size) {
   return out;
 }
 
-double Now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double Now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 // Checks what resume, rerun and status rely on before they trust an existing
 // file: every dataset has the layout's shape and its data lies inside the file,
@@ -213,7 +233,8 @@ void ValidateContents(const std::string& path, const Layout& l, hid_t file) {
   auto read = [&](const char* name, hid_t mem_type, auto& values) {
     H5Handle ds = open(name);
     H5Handle space{H5Dget_space(ds.get()), H5Sclose};
-    values.resize(static_cast<std::size_t>(std::max<hssize_t>(0, space ? H5Sget_simple_extent_npoints(space.get()) : 0)));
+    values.resize(
+        static_cast<std::size_t>(std::max<hssize_t>(0, space ? H5Sget_simple_extent_npoints(space.get()) : 0)));
     if (!values.empty() && H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
       throw corrupt(std::string("cannot read dataset '") + name + "'");
     }
@@ -270,8 +291,9 @@ Archive Archive::Create(const std::string& path, MPI_Comm comm, const Layout& la
   if (!a.file_) throw ArchiveError("cannot create archive '" + path + "' (exists or directory not writable)");
   const hid_t file = a.file_.get();
   for (const char* group : {"cases", "grid", "aggregates", "attempts", "runs", "provenance"}) {
-    H5Handle g{Check(H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), std::string("create group ") + group),
-               H5Gclose};
+    H5Handle g{
+        Check(H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), std::string("create group ") + group),
+        H5Gclose};
   }
   WriteStringAttribute(file, "format", kFormatName);
   WriteIntAttribute(file, "schema_version", kSchemaVersion);
@@ -311,11 +333,20 @@ Archive Archive::Create(const std::string& path, MPI_Comm comm, const Layout& la
     const double fill_f64 = kNaN;
     const void* fill = nullptr;
     switch (c.type) {
-      case ColumnType::kF64: fill = &fill_f64; break;
-      case ColumnType::kI64: fill = &fill_i64; break;
-      case ColumnType::kI32: fill = &fill_i32; break;
-      case ColumnType::kU64: fill = &fill_u64; break;
-      default: break;
+      case ColumnType::kF64:
+        fill = &fill_f64;
+        break;
+      case ColumnType::kI64:
+        fill = &fill_i64;
+        break;
+      case ColumnType::kI32:
+        fill = &fill_i32;
+        break;
+      case ColumnType::kU64:
+        fill = &fill_u64;
+        break;
+      default:
+        break;
     }
     if (fill) CheckStatus(H5Pset_fill_value(dcpl.get(), type.get(), fill), "H5Pset_fill_value");
     H5Handle ds{Check(H5Dcreate2(file, c.name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
@@ -326,7 +357,8 @@ Archive Archive::Create(const std::string& path, MPI_Comm comm, const Layout& la
   }
   CreateFixedString(file, "provenance/campaign_text", provenance.campaign_text,
                     "the campaign file as it was read (resume and rerun plan from it)");
-  CreateFixedString(file, "provenance/scene_text", provenance.scene_text, "the campaign's base scene file as it was read");
+  CreateFixedString(file, "provenance/scene_text", provenance.scene_text,
+                    "the campaign's base scene file as it was read");
   {
     H5Handle g{Check(H5Gopen2(file, "provenance", H5P_DEFAULT), "open provenance"), H5Gclose};
     WriteStringAttribute(g.get(), "git_commit", provenance.git_commit);
@@ -341,56 +373,57 @@ Archive Archive::Create(const std::string& path, MPI_Comm comm, const Layout& la
   // Rank 0 alone writes the plan. If that fails, unwinding would close the file,
   // a collective step the other ranks never join: with more ranks, abort the job.
   if (rank == 0) try {
-    const auto n = static_cast<std::size_t>(layout.cases);
-    std::vector<std::int64_t> ids(n), grid(n);
-    std::vector<std::int32_t> replica(n);
-    std::vector<std::uint64_t> seeds(n);
-    std::vector<double> gamma(n), omega(n), dc(n);
-    const std::size_t axes = std::max<std::size_t>(1, layout.axis_keys.size());
-    std::vector<double> params(n * axes, kNaN);
-    for (std::size_t c = 0; c < n; ++c) {
-      ids[c] = static_cast<std::int64_t>(c);
-      grid[c] = plans[c].grid_index;
-      replica[c] = plans[c].replica;
-      seeds[c] = plans[c].seed;
-      gamma[c] = plans[c].gamma;
-      omega[c] = plans[c].omega;
-      dc[c] = plans[c].dc;
-      for (std::size_t k = 0; k < plans[c].params.size(); ++k) params[c * axes + k] = plans[c].params[k];
+      const auto n = static_cast<std::size_t>(layout.cases);
+      std::vector<std::int64_t> ids(n), grid(n);
+      std::vector<std::int32_t> replica(n);
+      std::vector<std::uint64_t> seeds(n);
+      std::vector<double> gamma(n), omega(n), dc(n);
+      const std::size_t axes = std::max<std::size_t>(1, layout.axis_keys.size());
+      std::vector<double> params(n * axes, kNaN);
+      for (std::size_t c = 0; c < n; ++c) {
+        ids[c] = static_cast<std::int64_t>(c);
+        grid[c] = plans[c].grid_index;
+        replica[c] = plans[c].replica;
+        seeds[c] = plans[c].seed;
+        gamma[c] = plans[c].gamma;
+        omega[c] = plans[c].omega;
+        dc[c] = plans[c].dc;
+        for (std::size_t k = 0; k < plans[c].params.size(); ++k) params[c * axes + k] = plans[c].params[k];
+      }
+      auto write_all = [&](const char* name, hid_t type, const void* data) {
+        CheckStatus(H5Dwrite(a.Dataset(name), type, H5S_ALL, H5S_ALL, a.dxpl_.get(), data),
+                    std::string("write ") + name);
+      };
+      write_all("cases/case_id", H5T_NATIVE_INT64, ids.data());
+      write_all("cases/grid_index", H5T_NATIVE_INT64, grid.data());
+      write_all("cases/replica", H5T_NATIVE_INT32, replica.data());
+      write_all("cases/seed", H5T_NATIVE_UINT64, seeds.data());
+      write_all("cases/gamma", H5T_NATIVE_DOUBLE, gamma.data());
+      write_all("cases/omega", H5T_NATIVE_DOUBLE, omega.data());
+      write_all("cases/dc", H5T_NATIVE_DOUBLE, dc.data());
+      write_all("cases/params", H5T_NATIVE_DOUBLE, params.data());
+      std::vector<double> gp(static_cast<std::size_t>(layout.grid_points) * axes, kNaN);
+      for (std::size_t g = 0; g < grid_params.size(); ++g) {
+        for (std::size_t k = 0; k < grid_params[g].size(); ++k) gp[g * axes + k] = grid_params[g][k];
+      }
+      write_all("grid/params", H5T_NATIVE_DOUBLE, gp.data());
+      for (const auto& [name, text] : {std::pair{"provenance/campaign_text", &provenance.campaign_text},
+                                       std::pair{"provenance/scene_text", &provenance.scene_text}}) {
+        H5Handle ds{Check(H5Dopen2(file, name, H5P_DEFAULT), name), H5Dclose};
+        H5Handle type{Check(H5Dget_type(ds.get()), "H5Dget_type"), H5Tclose};
+        const std::string fixed = FixedString(*text, H5Tget_size(type.get()));
+        CheckStatus(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, a.dxpl_.get(), fixed.data()), name);
+      }
+    } catch (const std::exception& e) {
+      int ranks = 1;
+      MPI_Comm_size(comm, &ranks);
+      if (ranks > 1) {
+        std::fprintf(stderr, "vibrobed: rank 0: creating '%s': %s; aborting the job\n", path.c_str(), e.what());
+        std::fflush(stderr);
+        MPI_Abort(comm, 1);
+      }
+      throw;
     }
-    auto write_all = [&](const char* name, hid_t type, const void* data) {
-      CheckStatus(H5Dwrite(a.Dataset(name), type, H5S_ALL, H5S_ALL, a.dxpl_.get(), data), std::string("write ") + name);
-    };
-    write_all("cases/case_id", H5T_NATIVE_INT64, ids.data());
-    write_all("cases/grid_index", H5T_NATIVE_INT64, grid.data());
-    write_all("cases/replica", H5T_NATIVE_INT32, replica.data());
-    write_all("cases/seed", H5T_NATIVE_UINT64, seeds.data());
-    write_all("cases/gamma", H5T_NATIVE_DOUBLE, gamma.data());
-    write_all("cases/omega", H5T_NATIVE_DOUBLE, omega.data());
-    write_all("cases/dc", H5T_NATIVE_DOUBLE, dc.data());
-    write_all("cases/params", H5T_NATIVE_DOUBLE, params.data());
-    std::vector<double> gp(static_cast<std::size_t>(layout.grid_points) * axes, kNaN);
-    for (std::size_t g = 0; g < grid_params.size(); ++g) {
-      for (std::size_t k = 0; k < grid_params[g].size(); ++k) gp[g * axes + k] = grid_params[g][k];
-    }
-    write_all("grid/params", H5T_NATIVE_DOUBLE, gp.data());
-    for (const auto& [name, text] : {std::pair{"provenance/campaign_text", &provenance.campaign_text},
-                                     std::pair{"provenance/scene_text", &provenance.scene_text}}) {
-      H5Handle ds{Check(H5Dopen2(file, name, H5P_DEFAULT), name), H5Dclose};
-      H5Handle type{Check(H5Dget_type(ds.get()), "H5Dget_type"), H5Tclose};
-      const std::string fixed = FixedString(*text, H5Tget_size(type.get()));
-      CheckStatus(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, a.dxpl_.get(), fixed.data()), name);
-    }
-  } catch (const std::exception& e) {
-    int ranks = 1;
-    MPI_Comm_size(comm, &ranks);
-    if (ranks > 1) {
-      std::fprintf(stderr, "vibrobed: rank 0: creating '%s': %s; aborting the job\n", path.c_str(), e.what());
-      std::fflush(stderr);
-      MPI_Abort(comm, 1);
-    }
-    throw;
-  }
   a.Flush();
   MPI_Barrier(comm);
   return a;
@@ -539,10 +572,18 @@ void Archive::WriteRunning(std::int64_t case_id, int rank, const std::string& ho
 void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, const std::string& host,
                           double start_time, double end_time) {
   const hid_t dxpl = dxpl_.get();
-  auto f64 = [&](const char* name, double v) { WriteRowSlab(Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, &v, 1, name); };
-  auto i64 = [&](const char* name, std::int64_t v) { WriteRowSlab(Dataset(name), H5T_NATIVE_INT64, dxpl, case_id, &v, 1, name); };
-  auto i32 = [&](const char* name, std::int32_t v) { WriteRowSlab(Dataset(name), H5T_NATIVE_INT32, dxpl, case_id, &v, 1, name); };
-  auto u64 = [&](const char* name, std::uint64_t v) { WriteRowSlab(Dataset(name), H5T_NATIVE_UINT64, dxpl, case_id, &v, 1, name); };
+  auto f64 = [&](const char* name, double v) {
+    WriteRowSlab(Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, &v, 1, name);
+  };
+  auto i64 = [&](const char* name, std::int64_t v) {
+    WriteRowSlab(Dataset(name), H5T_NATIVE_INT64, dxpl, case_id, &v, 1, name);
+  };
+  auto i32 = [&](const char* name, std::int32_t v) {
+    WriteRowSlab(Dataset(name), H5T_NATIVE_INT32, dxpl, case_id, &v, 1, name);
+  };
+  auto u64 = [&](const char* name, std::uint64_t v) {
+    WriteRowSlab(Dataset(name), H5T_NATIVE_UINT64, dxpl, case_id, &v, 1, name);
+  };
   auto row = [&](const char* name, const std::vector<double>& v) {
     if (!v.empty()) WriteRowSlab(Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, v.data(), v.size(), name);
   };
@@ -597,7 +638,8 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   const std::vector<double> profile(r.profile.seconds.begin(), r.profile.seconds.end());
   row("cases/profile_s", profile);
   if (layout_.snapshot_frames > 0 && !r.snapshots.empty()) {
-    const std::size_t frames = std::min<std::size_t>(r.snapshots.size(), static_cast<std::size_t>(layout_.snapshot_frames));
+    const std::size_t frames =
+        std::min<std::size_t>(r.snapshots.size(), static_cast<std::size_t>(layout_.snapshot_frames));
     std::vector<double> times, vz;
     for (std::size_t k = 0; k < frames; ++k) {
       times.push_back(r.snapshots[k].time);
@@ -606,8 +648,9 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
     row("cases/snapshot_time", times);
     row("cases/snapshot_vessel_z", vz);
     const std::size_t n = static_cast<std::size_t>(layout_.sub_particles);
-    for (const auto& [name, member] : {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
-                                       std::pair{"cases/snapshot_vx", &Snapshot::vx}, std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
+    for (const auto& [name, member] :
+         {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
+          std::pair{"cases/snapshot_vx", &Snapshot::vx}, std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
       std::vector<double> block(static_cast<std::size_t>(layout_.snapshot_frames) * n, kNaN);
       for (std::size_t k = 0; k < frames; ++k) {
         const std::vector<double>& v = r.snapshots[k].*member;

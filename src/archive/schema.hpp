@@ -10,19 +10,19 @@ namespace vibrobed::archive {
 enum class ColumnType { kF64, kI64, kI32, kU64, kReason, kHost, kCommand, kKind };
 
 enum class ColumnShape {
-  kCases,          // [cases]
-  kCaseAxes,       // [cases, axes]
-  kCasePeriods,    // [cases, max_periods]
-  kCaseWindow,     // [cases, max_window]
-  kCaseFlow,       // [cases, nz, nx]
-  kCaseOverlap,    // [cases, 6]
-  kCasePhases,     // [cases, 8]
-  kCaseFrames,     // [cases, frames]
+  kCases,               // [cases]
+  kCaseAxes,            // [cases, axes]
+  kCasePeriods,         // [cases, max_periods]
+  kCaseWindow,          // [cases, max_window]
+  kCaseFlow,            // [cases, nz, nx]
+  kCaseOverlap,         // [cases, 6]
+  kCasePhases,          // [cases, 8]
+  kCaseFrames,          // [cases, frames]
   kCaseFrameParticles,  // [cases, frames, sub_particles]
-  kGrid,           // [grid_points]
-  kGridAxes,       // [grid_points, axes]
-  kAttempts,       // [attempts], extensible
-  kRuns,           // [runs], extensible
+  kGrid,                // [grid_points]
+  kGridAxes,            // [grid_points, axes]
+  kAttempts,            // [attempts], extensible
+  kRuns,                // [runs], extensible
 };
 
 struct Column {

@@ -9,10 +9,15 @@ namespace {
 // One row [case, frame, :] of a [cases, frames, particles] dataset.
 std::string Slab(const std::string& file, const Layout& l, int frame, const char* dataset) {
   const auto n = std::to_string(l.sub_particles);
-  return "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + n + "\" Type=\"HyperSlab\">\n"
-         "  <DataItem Dimensions=\"3 3\" Format=\"XML\">0 " + std::to_string(frame) + " 0  1 1 1  1 1 " + n + "</DataItem>\n"
-         "  <DataItem Dimensions=\"" + std::to_string(l.cases) + " " + std::to_string(l.snapshot_frames) + " " + n +
-         "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + file + ":/cases/" + dataset + "</DataItem>\n"
+  return "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + n +
+         "\" Type=\"HyperSlab\">\n"
+         "  <DataItem Dimensions=\"3 3\" Format=\"XML\">0 " +
+         std::to_string(frame) + " 0  1 1 1  1 1 " + n +
+         "</DataItem>\n"
+         "  <DataItem Dimensions=\"" +
+         std::to_string(l.cases) + " " + std::to_string(l.snapshot_frames) + " " + n +
+         "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + file + ":/cases/" + dataset +
+         "</DataItem>\n"
          "</DataItem>\n";
 }
 

@@ -6,10 +6,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/mpi/collectives.hpp>
 #include <boost/mpi/status.hpp>
-
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -100,7 +99,8 @@ CampaignContext PlanCampaign(const scene::CampaignDef& def) {
       FlowTracker flow(s);
       ctx.layout.flow_nx = std::max(ctx.layout.flow_nx, flow.nx());
       ctx.layout.flow_nz = std::max(ctx.layout.flow_nz, flow.nz());
-      const std::int64_t subs = static_cast<std::int64_t>(s.grains.count) * (s.grains.shape == GrainShape::kPoeschel ? 5 : 1);
+      const std::int64_t subs =
+          static_cast<std::int64_t>(s.grains.count) * (s.grains.shape == GrainShape::kPoeschel ? 5 : 1);
       ctx.layout.sub_particles = std::max(ctx.layout.sub_particles, subs);
       if (s.measure.snapshot_every > 0) {
         const int per = static_cast<int>(std::max<std::size_t>(1, s.measure.snapshot_phases.size()));
@@ -181,7 +181,12 @@ class Execution {
  public:
   Execution(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive, std::int64_t run_row,
             std::int64_t first_attempt, const RunnerOptions& options)
-      : comm_(comm), ctx_(ctx), archive_(archive), run_row_(run_row), next_attempt_(first_attempt), options_(options),
+      : comm_(comm),
+        ctx_(ctx),
+        archive_(archive),
+        run_row_(run_row),
+        next_attempt_(first_attempt),
+        options_(options),
         host_(HostName()) {}
 
   // Collective. Returns the exit code.
@@ -262,7 +267,8 @@ class Execution {
     }
     for (int r = 1; r < comm_.size(); ++r) comm_.send(r, kTagExit);
     Report(true);
-    std::fprintf(stderr, "vibrobed: master CPU %.3f s in total (polling included), %.4f s handling cases (%.1f us per case)\n",
+    std::fprintf(stderr,
+                 "vibrobed: master CPU %.3f s in total (polling included), %.4f s handling cases (%.1f us per case)\n",
                  ThreadCpuSeconds(), busy_s_, total_ ? 1e6 * busy_s_ / static_cast<double>(total_) : 0.0);
   }
 
@@ -294,8 +300,16 @@ class Execution {
     const double start = UnixTime();
     auto write_start = Clock::now();
     archive_.WriteRunning(case_id, comm_.rank(), host_, start);
-    archive::AttemptRecord attempt{case_id, static_cast<int>(run_row_), static_cast<int>(CaseStatus::kRunning), "",
-                                   comm_.rank(), host_, start, std::nan(""), std::nan(""), 0.0};
+    archive::AttemptRecord attempt{case_id,
+                                   static_cast<int>(run_row_),
+                                   static_cast<int>(CaseStatus::kRunning),
+                                   "",
+                                   comm_.rank(),
+                                   host_,
+                                   start,
+                                   std::nan(""),
+                                   std::nan(""),
+                                   0.0};
     archive_.WriteAttempt(attempt_row, attempt);
     double write_s = Since(write_start);
 
@@ -312,7 +326,8 @@ class Execution {
       }
       asked = asked || stop_message_;
       if (asked && !deadline) {
-        deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.grace_s));
+        deadline =
+            Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.grace_s));
       }
       return deadline && Clock::now() >= *deadline;
     };
@@ -385,7 +400,8 @@ class Execution {
       });
       const bool any_failed = std::any_of(summary.status.begin(), summary.status.end(),
                                           [](int s) { return s == static_cast<int>(CaseStatus::kFailed); });
-      code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? kExitSomeFailed : kExitDone);
+      code =
+          incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? kExitSomeFailed : kExitDone);
       if (incomplete && !StopSignalled()) code = kExitResumable;
       archive::RunRecord run;
       run.kind = kind_;
@@ -516,8 +532,9 @@ int ExecuteOnce(const mpi::communicator& comm, const CampaignContext& ctx, archi
   const std::int64_t run_row = archive.ReserveRows(static_cast<std::int64_t>(todo.size()) + comm.size() + 8);
   const std::int64_t first_attempt = archive.FirstFreeAttempt();
   if (comm.rank() == 0) {
-    archive::RunRecord run{kind, options.command_line, UnixTime(), std::nan(""), comm.size(),
-                           CurrentBuildInfo(false).git_commit, -1, Since(invoked), std::nan(""), std::nan("")};
+    archive::RunRecord run{
+        kind, options.command_line, UnixTime(),   std::nan(""), comm.size(), CurrentBuildInfo(false).git_commit,
+        -1,   Since(invoked),       std::nan(""), std::nan("")};
     archive.WriteRun(run_row, run);
     std::fprintf(stderr, "vibrobed: %s of '%s': %zu of %lld cases to run on %d rank(s) -> %s\n", kind.c_str(),
                  ctx.def.name.c_str(), todo.size(), static_cast<long long>(ctx.layout.cases), comm.size(),
@@ -603,9 +620,8 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
     if (!AgreeOk(comm, error)) return kExitBadInput;
 
     const BuildInfo build = CurrentBuildInfo(true);
-    archive::Provenance prov{def.name,         def.text,          def.scene_text,       build.git_commit,
-                             build.git_dirty,  build.compiler,    build.mpi_version,    build.hdf5_version,
-                             def.seed};
+    archive::Provenance prov{def.name,       def.text,          def.scene_text,     build.git_commit, build.git_dirty,
+                             build.compiler, build.mpi_version, build.hdf5_version, def.seed};
     const std::string partial = path + ".partial";
     OrAbort(comm, [&] {
       archive::Archive created =
@@ -666,7 +682,8 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
     std::string error;
     for (std::int64_t id : selection.case_ids) {
       if (id < 0 || id >= ctx->layout.cases) {
-        error = "case id " + std::to_string(id) + " is not in the archive (0.." + std::to_string(ctx->layout.cases - 1) + ")";
+        error = "case id " + std::to_string(id) + " is not in the archive (0.." +
+                std::to_string(ctx->layout.cases - 1) + ")";
       }
     }
     if (comm.rank() != 0) error.clear();
@@ -698,19 +715,20 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       return kExitDone;
     }
     comm.barrier();
-    if (comm.rank() == 0) OrAbort(comm, [&] {
-      // The earlier attempts of these cases are superseded; their rows get overwritten.
-      const std::vector<std::int64_t> ids = archive->ReadAttemptCaseIds();
-      const std::vector<int> outcomes = archive->ReadAttemptOutcomes();
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        if (ids[k] >= 0 && outcomes[k] == static_cast<int>(CaseStatus::kDone) &&
-            std::find(todo.begin(), todo.end(), ids[k]) != todo.end()) {
-          archive->WriteAttemptOutcome(static_cast<std::int64_t>(k), kAttemptSuperseded, "superseded by a rerun");
+    if (comm.rank() == 0)
+      OrAbort(comm, [&] {
+        // The earlier attempts of these cases are superseded; their rows get overwritten.
+        const std::vector<std::int64_t> ids = archive->ReadAttemptCaseIds();
+        const std::vector<int> outcomes = archive->ReadAttemptOutcomes();
+        for (std::size_t k = 0; k < ids.size(); ++k) {
+          if (ids[k] >= 0 && outcomes[k] == static_cast<int>(CaseStatus::kDone) &&
+              std::find(todo.begin(), todo.end(), ids[k]) != todo.end()) {
+            archive->WriteAttemptOutcome(static_cast<std::int64_t>(k), kAttemptSuperseded, "superseded by a rerun");
+          }
         }
-      }
-      for (std::int64_t id : todo) archive->WriteStatus(id, CaseStatus::kPending, "queued for rerun");
-      RepairAttempts(*archive);
-    });
+        for (std::int64_t id : todo) archive->WriteStatus(id, CaseStatus::kPending, "queued for rerun");
+        RepairAttempts(*archive);
+      });
     comm.barrier();
     return Execute(comm, *ctx, *archive, todo, "rerun", options, invoked);
   });

@@ -100,12 +100,18 @@ bool WhereFilter::Matches(const CaseVariables& variables) const {
       const double tol = 1e-9 * std::max(1.0, std::abs(t.value));
       const bool eq = std::abs(v - t.value) <= tol;
       bool r = false;
-      if (t.op == "==") r = eq;
-      else if (t.op == "!=") r = !eq;
-      else if (t.op == "<") r = v < t.value && !eq;
-      else if (t.op == "<=") r = v < t.value || eq;
-      else if (t.op == ">") r = v > t.value && !eq;
-      else if (t.op == ">=") r = v > t.value || eq;
+      if (t.op == "==")
+        r = eq;
+      else if (t.op == "!=")
+        r = !eq;
+      else if (t.op == "<")
+        r = v < t.value && !eq;
+      else if (t.op == "<=")
+        r = v < t.value || eq;
+      else if (t.op == ">")
+        r = v > t.value && !eq;
+      else if (t.op == ">=")
+        r = v > t.value || eq;
       if (!r) {
         ok = false;
         break;

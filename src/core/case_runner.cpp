@@ -97,8 +97,9 @@ class CaseRun {
     const long spp = std::lround(DrivePeriod(scene_) / world_.dt());
     const long periods = std::max(1L, std::lround(scene_.run.periods));
     const long transient = std::min<long>(scene_.run.transient_periods, periods - 1);
-    const long strobe_offset =
-        scene_.measure.strobe_phase > 0.0 ? std::max(1L, std::lround(scene_.measure.strobe_phase * static_cast<double>(spp))) : spp;
+    const long strobe_offset = scene_.measure.strobe_phase > 0.0
+                                   ? std::max(1L, std::lround(scene_.measure.strobe_phase * static_cast<double>(spp)))
+                                   : spp;
     const std::vector<long> snapshot_steps = SnapshotSteps(scene_, spp, periods);
     std::size_t next_snapshot = 0;
     const long step0 = world_.step_count();
@@ -145,7 +146,8 @@ class CaseRun {
       }
       if (scene_.measure.energy) {
         const double residual = EnergyResidual();
-        result_.monitors.energy_residual = std::max(std::isnan(result_.monitors.energy_residual) ? 0.0 : result_.monitors.energy_residual, residual);
+        result_.monitors.energy_residual =
+            std::max(std::isnan(result_.monitors.energy_residual) ? 0.0 : result_.monitors.energy_residual, residual);
         if (residual > kEnergyBlowUp) {
           Fail("energy grew beyond its budget (residual " + std::to_string(residual) + ")", result_.steps);
           return;

@@ -58,7 +58,8 @@ void PlaceGrainsOnLattice(World& world, std::uint64_t seed) {
   if (init.lattice_rows > 0) {
     const int cols = (count + init.lattice_rows - 1) / init.lattice_rows;
     const double sx = width / cols;
-    for (int k = 0; k < count; ++k) place(k, (k % cols + 0.5) * sx, init.lattice_z0 + (k / cols) * init.lattice_spacing);
+    for (int k = 0; k < count; ++k)
+      place(k, (k % cols + 0.5) * sx, init.lattice_z0 + (k / cols) * init.lattice_spacing);
     return;
   }
   const double a = init.lattice_spacing;
@@ -102,9 +103,10 @@ bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<v
   const double dt = world.dt();
   const long drag_steps = StepsFor(scene.init.drag_time, dt);
   const long free_steps = StepsFor(scene.init.free_settle_time, dt);
-  const long shake_steps = scene.init.preshake_periods > 0
-                               ? StepsFor(scene.init.preshake_periods * 2 * std::numbers::pi / scene.init.preshake_omega, dt)
-                               : 0;
+  const long shake_steps =
+      scene.init.preshake_periods > 0
+          ? StepsFor(scene.init.preshake_periods * 2 * std::numbers::pi / scene.init.preshake_omega, dt)
+          : 0;
   const long total = drag_steps + free_steps + shake_steps;
 
   world.SetBodyActive(kExtensionBody, true);

@@ -83,8 +83,9 @@ void NeighbourList::Build(const ParticleArrays& p, const WallDiscs& walls, const
   SearchWalls(p, walls, wall_z_offset, body_selected, wall_radius, skin, first_grid_, wall_);
 }
 
-void NeighbourList::BuildWalls(const ParticleArrays& p, const WallDiscs& walls, const std::vector<double>& wall_z_offset,
-                               const std::vector<bool>& body_selected, double wall_radius, double skin) {
+void NeighbourList::BuildWalls(const ParticleArrays& p, const WallDiscs& walls,
+                               const std::vector<double>& wall_z_offset, const std::vector<bool>& body_selected,
+                               double wall_radius, double skin) {
   ++wall_builds_;
   SearchWalls(p, walls, wall_z_offset, body_selected, wall_radius, skin, first_grid_, wall_);
 }

@@ -19,8 +19,8 @@ double SurfaceHeight(std::vector<double>& heights, double m) {
 }
 
 double GrainsAcross(const SceneDef& scene, double width) {
-  const double size = scene.grains.shape == GrainShape::kDisc ? 2 * scene.grains.disc_radius
-                                                               : 2 * scene.grains.centre_radius;
+  const double size =
+      scene.grains.shape == GrainShape::kDisc ? 2 * scene.grains.disc_radius : 2 * scene.grains.centre_radius;
   return width / size;
 }
 

@@ -16,8 +16,8 @@
 namespace vibrobed {
 namespace {
 constexpr int kPoeschelSubParticles = 5;
-constexpr long kHealthInterval = 50;      // steps between blow-up checks
-constexpr double kMinDistance2 = 1e-24;   // SPEC: pairs closer than 1e-12 are skipped
+constexpr long kHealthInterval = 50;     // steps between blow-up checks
+constexpr double kMinDistance2 = 1e-24;  // SPEC: pairs closer than 1e-12 are skipped
 
 inline int ClassOfMobilePair(std::uint8_t a, std::uint8_t b) { return a + b; }  // 0 cc, 1 cr, 2 rr
 
@@ -193,9 +193,8 @@ template <bool kLab>
 DisplacementMaxima KickDriftCheck(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z,
                                   double* __restrict vx, double* __restrict vz, double* __restrict vsx,
                                   double* __restrict vsz, const double* __restrict fx, const double* __restrict fz,
-                                  const double* __restrict xb, const double* __restrict zb,
-                                  const double* __restrict xl, const double* __restrict zl, double cx, double cz,
-                                  double dv) {
+                                  const double* __restrict xb, const double* __restrict zb, const double* __restrict xl,
+                                  const double* __restrict zl, double cx, double cz, double dv) {
   DisplacementScan<kLab> scan(xb, zb, xl, zl, cx, cz, dv);
   std::size_t i = 0;
   for (; i + 2 <= n; i += 2) {
@@ -241,7 +240,8 @@ World::World(const SceneDef& scene) : scene_(scene) {
   }
   kind_radius_ = {scene.grains.shape == GrainShape::kDisc ? scene.grains.disc_radius : scene.grains.centre_radius,
                   scene.grains.ring_radius};
-  pair_rest_ = {kind_radius_[0] + kind_radius_[0], kind_radius_[0] + kind_radius_[1], kind_radius_[1] + kind_radius_[1]};
+  pair_rest_ = {kind_radius_[0] + kind_radius_[0], kind_radius_[0] + kind_radius_[1],
+                kind_radius_[1] + kind_radius_[1]};
   wall_rest_ = {kind_radius_[0] + scene.vessel.wall_radius, kind_radius_[1] + scene.vessel.wall_radius};
   if (scene.run.integrator == Integrator::kGear) gear_.Resize(n);
   BuildBonds();
@@ -328,8 +328,8 @@ void World::SetTime(double t) {
 }
 
 void World::SetBodyActive(Body body, bool active) {
-  body_active_[body] = active && std::any_of(walls_.body.begin(), walls_.body.end(),
-                                             [body](std::uint8_t b) { return b == body; });
+  body_active_[body] =
+      active && std::any_of(walls_.body.begin(), walls_.body.end(), [body](std::uint8_t b) { return b == body; });
   rebuild_needed_ = true;
 }
 
@@ -416,15 +416,14 @@ void World::VerletFirstHalf() {
   // The vessel's displacement at t + dt (UpdateBodies computes the same value after the step).
   const double dv = (body_moves_[kVesselBody] ? motion_.Position(time_ + dt_) : 0.0) - vessel_z_at_build_;
   if (body_active_[kTubeBody]) {
-    displacements_ = KickDriftCheck<true>(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(),
-                                          p_.vsx.data(), p_.vsz.data(), p_.fx.data(), p_.fz.data(), x_at_build_.data(),
-                                          z_at_build_.data(), x_at_lab_build_.data(), z_at_lab_build_.data(), shift_x_,
-                                          shift_z_, dv);
+    displacements_ =
+        KickDriftCheck<true>(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(), p_.vsx.data(),
+                             p_.vsz.data(), p_.fx.data(), p_.fz.data(), x_at_build_.data(), z_at_build_.data(),
+                             x_at_lab_build_.data(), z_at_lab_build_.data(), shift_x_, shift_z_, dv);
   } else {
     displacements_ = KickDriftCheck<false>(n, dt_, h, p_.x.data(), p_.z.data(), p_.vx.data(), p_.vz.data(),
-                                           p_.vsx.data(), p_.vsz.data(), p_.fx.data(), p_.fz.data(),
-                                           x_at_build_.data(), z_at_build_.data(), nullptr, nullptr, shift_x_,
-                                           shift_z_, dv);
+                                           p_.vsx.data(), p_.vsz.data(), p_.fx.data(), p_.fz.data(), x_at_build_.data(),
+                                           z_at_build_.data(), nullptr, nullptr, shift_x_, shift_z_, dv);
   }
   displacements_fresh_ = true;
 }
@@ -959,8 +958,7 @@ double World::KineticEnergy() const {
 std::optional<Failure> World::CheckHealth() const {
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.z[i]) || !std::isfinite(p_.vx[i]) ||
-        !std::isfinite(p_.vz[i])) {
+    if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.z[i]) || !std::isfinite(p_.vx[i]) || !std::isfinite(p_.vz[i])) {
       return Failure{"non-finite state (NaN or Inf) in sub-particle " + std::to_string(i), step_};
     }
   }
@@ -971,8 +969,8 @@ std::optional<Failure> World::CheckHealth() const {
     if (strain > scene_.run.torn_strain) {
       const std::size_t c = static_cast<std::size_t>(p_.grain[i]) * per_grain_;
       return Failure{"grain " + std::to_string(p_.grain[i]) + " torn apart (spring " + std::to_string(i % per_grain_) +
-                         "-" + std::to_string(j % per_grain_) + " strain " + std::to_string(strain) +
-                         " > " + std::to_string(scene_.run.torn_strain) + ") at x = " + std::to_string(p_.x[c]) +
+                         "-" + std::to_string(j % per_grain_) + " strain " + std::to_string(strain) + " > " +
+                         std::to_string(scene_.run.torn_strain) + ") at x = " + std::to_string(p_.x[c]) +
                          ", z = " + std::to_string(p_.z[c] - body_z_[kVesselBody]) + " in the vessel frame",
                      step_};
     }
@@ -984,8 +982,8 @@ std::optional<Failure> World::CheckHealth() const {
   for (std::size_t i = 0; i < n; i += per_grain_) {
     const double cx = p_.x[i], cz = p_.z[i] - vz0;
     if (cx < -width / 2 || cx > 1.5 * width || cz < -margin || cz > top) {
-      return Failure{"grain " + std::to_string(p_.grain[i]) + " escaped the vessel (at x = " +
-                         std::to_string(cx) + ", z = " + std::to_string(cz) + " in the vessel frame)",
+      return Failure{"grain " + std::to_string(p_.grain[i]) + " escaped the vessel (at x = " + std::to_string(cx) +
+                         ", z = " + std::to_string(cz) + " in the vessel frame)",
                      step_};
     }
   }

@@ -16,8 +16,8 @@ namespace {
 
 constexpr int kMaxReplicas = 1000000;
 const std::vector<std::string> kSections = {"campaign", "set", "axes", "override"};
-const std::vector<std::string> kCampaignKeys = {"name",   "scene",  "replicas",
-                                                "seed",   "output", "case_wall_time_limit_s"};
+const std::vector<std::string> kCampaignKeys = {"name", "scene",  "replicas",
+                                                "seed", "output", "case_wall_time_limit_s"};
 const std::vector<std::string> kOverrideKeys = {"where", "set"};
 
 // Errors located in the campaign file.
@@ -111,8 +111,8 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
     c.replicas = static_cast<int>(IntegerAtLeast(*n, "replicas", 1, kMaxReplicas, report));
   }
   if (const toml::node* n = table.get("seed")) {
-    c.seed = static_cast<std::uint64_t>(
-        IntegerAtLeast(*n, "seed", 0, std::numeric_limits<std::int64_t>::max(), report));
+    c.seed =
+        static_cast<std::uint64_t>(IntegerAtLeast(*n, "seed", 0, std::numeric_limits<std::int64_t>::max(), report));
   }
   c.output = table.contains("output") ? RequiredString(table, "output", report, table_line) : c.name + ".h5";
   if (const toml::node* n = table.get("case_wall_time_limit_s")) {
@@ -150,9 +150,9 @@ void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef&
   for (const detail::FlatEntry& entry : UniqueEntries(table, report)) {
     const toml::array* list = entry.value->as_array();
     if (list == nullptr) {
-      report.Fail(entry.line, entry.key,
-                  fmt::format("an axis must be a list of values, e.g. [5.0, 6.0], got {}",
-                              detail::TypeName(*entry.value)));
+      report.Fail(
+          entry.line, entry.key,
+          fmt::format("an axis must be a list of values, e.g. [5.0, 6.0], got {}", detail::TypeName(*entry.value)));
     }
     if (list->empty()) report.Fail(entry.line, entry.key, "an axis must list at least one value");
     for (const auto& [key, unused] : c.set) {
@@ -163,13 +163,15 @@ void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef&
       const toml::node& element = *list->get(i);
       const int line = detail::LineOf(element);
       if (!IsScalar(element)) {
-        report.Fail(line, entry.key, fmt::format("axis values must be scalars (number, string or boolean), got {}",
-                                                 detail::TypeName(element)));
+        report.Fail(
+            line, entry.key,
+            fmt::format("axis values must be scalars (number, string or boolean), got {}", detail::TypeName(element)));
       }
       CheckSceneValue(base, {entry.key, &element, line}, report);
       AxisValue value = MakeAxisValue(element, i);
       for (const AxisValue& seen : axis.values) {
-        if (SameValue(seen, value)) report.Fail(line, entry.key, fmt::format("value {} is listed twice", value.toml_text));
+        if (SameValue(seen, value))
+          report.Fail(line, entry.key, fmt::format("value {} is listed twice", value.toml_text));
       }
       axis.values.push_back(std::move(value));
     }
@@ -213,7 +215,8 @@ CaseOverride ParseOneOverride(const toml::table& table, const SceneDocument& bas
                   UnknownName("key", key->str(), kOverrideKeys));
     }
   }
-  for (const detail::FlatEntry& entry : UniqueEntries(OverridePart(table, "where", override_def.line, report), report)) {
+  for (const detail::FlatEntry& entry :
+       UniqueEntries(OverridePart(table, "where", override_def.line, report), report)) {
     const Axis* axis = FindAxis(c, entry.key);
     if (axis == nullptr) {
       std::string reason = fmt::format("'{}' is not an axis", entry.key);
@@ -222,7 +225,8 @@ CaseOverride ParseOneOverride(const toml::table& table, const SceneDocument& bas
                   fmt::format("{} (where keys must be [axes] keys: {})", reason, detail::JoinNames(AxisKeys(c))));
     }
     if (!IsScalar(*entry.value)) {
-      report.Fail(entry.line, entry.key, fmt::format("expected a scalar value, got {}", detail::TypeName(*entry.value)));
+      report.Fail(entry.line, entry.key,
+                  fmt::format("expected a scalar value, got {}", detail::TypeName(*entry.value)));
     }
     const AxisValue wanted = MakeAxisValue(*entry.value, 0);
     const auto match = std::find_if(axis->values.begin(), axis->values.end(),
@@ -230,8 +234,9 @@ CaseOverride ParseOneOverride(const toml::table& table, const SceneDocument& bas
     if (match == axis->values.end()) {
       std::vector<std::string> texts;
       for (const AxisValue& v : axis->values) texts.push_back(v.toml_text);
-      report.Fail(entry.line, entry.key,
-                  fmt::format("value {} is not among the axis values [{}]", wanted.toml_text, detail::JoinNames(texts)));
+      report.Fail(
+          entry.line, entry.key,
+          fmt::format("value {} is not among the axis values [{}]", wanted.toml_text, detail::JoinNames(texts)));
     }
     override_def.where.emplace_back(entry.key, *match);
   }

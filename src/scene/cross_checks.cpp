@@ -24,9 +24,8 @@ std::optional<KeyProblem> CheckLists(const SceneDef& def, const ListedNames& lis
 
 std::optional<KeyProblem> CheckRun(const SceneDef& def) {
   if (def.run.transient_periods >= def.run.periods) {
-    return KeyProblem{"run.transient_periods",
-                      fmt::format("transient_periods ({}) must be less than run.periods ({})",
-                                  def.run.transient_periods, def.run.periods)};
+    return KeyProblem{"run.transient_periods", fmt::format("transient_periods ({}) must be less than run.periods ({})",
+                                                           def.run.transient_periods, def.run.periods)};
   }
   const double dt = ActualDt(def);
   const double limit = StableDtLimit(def);
@@ -36,8 +35,8 @@ std::optional<KeyProblem> CheckRun(const SceneDef& def) {
   if (dt > allowed) {
     const std::string what = fmt::format("time step too large: actual dt {:.6g} (from target {:.6g})", dt, def.run.dt);
     if (def.run.max_dt_fraction == 1.0) {
-      return KeyProblem{"run.dt", fmt::format("{} exceeds the {} stability limit {:g}/omega_max = {:.6g}", what, integrator,
-                                              bound, limit)};
+      return KeyProblem{"run.dt", fmt::format("{} exceeds the {} stability limit {:g}/omega_max = {:.6g}", what,
+                                              integrator, bound, limit)};
     }
     return KeyProblem{"run.dt", fmt::format("{} exceeds run.max_dt_fraction {:.6g} x the {} stability limit "
                                             "{:g}/omega_max {:.6g} = {:.6g}",

@@ -10,8 +10,8 @@ namespace vibrobed::scene::detail {
 
 // Names listed in [scene] that have no SceneDef member of their own.
 struct ListedNames {
-  bool tube_effect = false;           // "tube" in scene.effects
-  bool snapshots_measurement = false; // "snapshots" in scene.measurements
+  bool tube_effect = false;            // "tube" in scene.effects
+  bool snapshots_measurement = false;  // "snapshots" in scene.measurements
 };
 
 struct KeyProblem {

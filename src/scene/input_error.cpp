@@ -28,9 +28,6 @@ std::string Compose(const std::string& file, int line, const std::string& key, c
 }  // namespace
 
 InputError::InputError(std::string file, int line, std::string key, const std::string& reason)
-    : std::runtime_error(Compose(file, line, key, reason)),
-      file_(std::move(file)),
-      line_(line),
-      key_(std::move(key)) {}
+    : std::runtime_error(Compose(file, line, key, reason)), file_(std::move(file)), line_(line), key_(std::move(key)) {}
 
 }  // namespace vibrobed::scene

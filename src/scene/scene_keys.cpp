@@ -72,8 +72,7 @@ double Fraction(const toml::node& n) {
 std::int64_t Integer(const toml::node& n) {
   if (const auto* i = n.as_integer()) return i->get();
   if (n.is_floating_point()) {
-    Fail(n, fmt::format("expected an integer, got float {} (write integers without a decimal point)",
-                        TomlText(n)));
+    Fail(n, fmt::format("expected an integer, got float {} (write integers without a decimal point)", TomlText(n)));
   }
   Fail(n, fmt::format("expected an integer, got {}", Got(n)));
 }
@@ -128,8 +127,7 @@ std::string OneOf(const toml::node& n, std::span<const std::string> options, std
 }
 
 template <class E, std::size_t N>
-E Choice(const toml::node& n, const std::array<std::pair<std::string_view, E>, N>& options,
-         std::string_view what) {
+E Choice(const toml::node& n, const std::array<std::pair<std::string_view, E>, N>& options, std::string_view what) {
   std::vector<std::string> names;
   for (const auto& option : options) names.emplace_back(option.first);
   const std::string s = OneOf(n, names, what);
@@ -140,8 +138,7 @@ E Choice(const toml::node& n, const std::array<std::pair<std::string_view, E>, N
 }
 
 // An array of distinct names, each among `allowed`.
-std::vector<std::string> NameList(const toml::node& n, std::span<const std::string> allowed,
-                                  std::string_view what) {
+std::vector<std::string> NameList(const toml::node& n, std::span<const std::string> allowed, std::string_view what) {
   const toml::array* array = n.as_array();
   if (array == nullptr) Fail(n, fmt::format("expected an array of {} names, got {}", what, Got(n)));
   std::vector<std::string> names;

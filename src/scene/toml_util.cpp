@@ -57,16 +57,26 @@ std::vector<FlatEntry> Flatten(const toml::table& table) {
 
 std::string_view TypeName(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "table";
-    case toml::node_type::array: return "array";
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "table";
+    case toml::node_type::array:
+      return "array";
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "float";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::date:
+      return "date";
+    case toml::node_type::time:
+      return "time";
+    case toml::node_type::date_time:
+      return "date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -116,8 +126,7 @@ int EditDistance(std::string_view a, std::string_view b) {
   return d[n][m];
 }
 
-std::optional<std::string> Nearest(std::string_view word, std::span<const std::string> candidates,
-                                   int max_distance) {
+std::optional<std::string> Nearest(std::string_view word, std::span<const std::string> candidates, int max_distance) {
   std::optional<std::string> best;
   int best_distance = max_distance + 1;
   for (const std::string& candidate : candidates) {

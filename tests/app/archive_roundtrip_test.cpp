@@ -7,10 +7,9 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-#include <boost/mpi/environment.hpp>
-
 #include <algorithm>
 #include <bit>
+#include <boost/mpi/environment.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -39,8 +38,8 @@ constexpr int kFlowNz = 2;
 constexpr int kFrames = 2;
 constexpr int kSubs = 5;
 constexpr int kAttemptCapacity = 4;
-constexpr int kWritten = 1;   // the case with a full result
-constexpr int kRunning = 2;   // only WriteRunning + WriteStatus(failed)
+constexpr int kWritten = 1;  // the case with a full result
+constexpr int kRunning = 2;  // only WriteRunning + WriteStatus(failed)
 // Case 0 is never written past its plan.
 
 std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
@@ -116,9 +115,7 @@ std::vector<CasePlan> TestPlans() {
   return plans;
 }
 
-std::vector<std::vector<double>> TestGrid() {
-  return {{5.0, 30.0}, {6.0, 24.0}, {7.0, 18.0}};
-}
+std::vector<std::vector<double>> TestGrid() { return {{5.0, 30.0}, {6.0, 24.0}, {7.0, 18.0}}; }
 
 // A result with a distinctive value in every field the archive stores. The
 // series are shorter than the layout's columns so the tails stay NaN.
@@ -191,15 +188,24 @@ CaseResult TestResult() {
   return r;
 }
 
-const AttemptRecord kAttemptDone{kWritten, 0, static_cast<int>(CaseStatus::kDone), "", 0, "host-a", 1.7e9 + 0.25,
-                                 1.7e9 + 12.75, 12.5, 1.0 / 1024.0 + 1.0 / 3.0e6};
-const AttemptRecord kAttemptFailed{kRunning, 1, static_cast<int>(CaseStatus::kRunning), "", 0, "host-b", 1.7e9 + 20.5,
-                                   kNaN, kNaN, 2.5e-5 / 3.0};
+const AttemptRecord kAttemptDone{
+    kWritten,      0,    static_cast<int>(CaseStatus::kDone), "", 0, "host-a", 1.7e9 + 0.25,
+    1.7e9 + 12.75, 12.5, 1.0 / 1024.0 + 1.0 / 3.0e6};
+const AttemptRecord kAttemptFailed{
+    kRunning, 1, static_cast<int>(CaseStatus::kRunning), "", 0, "host-b", 1.7e9 + 20.5, kNaN, kNaN, 2.5e-5 / 3.0};
 const char* const kFailReason = "time step too large: dt 0.05 above the stability limit 0.0167 (run.dt)";
-const RunRecord kRun0{"sweep", "vibrobed sweep roundtrip.toml --grace 5", 1.7e9, 1.7e9 + 30.0, 3,
-                      "0123456789abcdef0123456789abcdef01234567", 4, 0.5 + 1.0 / 3.0, 0.25 + 1.0 / 7.0, 1.0 / 11.0};
-const RunRecord kRun1{"rerun", "vibrobed rerun roundtrip.h5 --case 2", 1.8e9, kNaN, 1, "deadbeef", -1, 1e-3 / 3.0,
-                      kNaN, 0.0};
+const RunRecord kRun0{"sweep",
+                      "vibrobed sweep roundtrip.toml --grace 5",
+                      1.7e9,
+                      1.7e9 + 30.0,
+                      3,
+                      "0123456789abcdef0123456789abcdef01234567",
+                      4,
+                      0.5 + 1.0 / 3.0,
+                      0.25 + 1.0 / 7.0,
+                      1.0 / 11.0};
+const RunRecord kRun1{"rerun", "vibrobed rerun roundtrip.h5 --case 2", 1.8e9, kNaN, 1, "deadbeef", -1, 1e-3 / 3.0, kNaN,
+                      0.0};
 
 std::vector<Aggregate> TestAggregates() {
   return {{1.0 / 3.0, 0.25, 0.125, 2, 100.0 / 3.0, 5.5, 2.75, 2, 2, 1},
@@ -530,9 +536,9 @@ TEST_F(ArchiveRoundTrip, Snapshots) {
   EXPECT_EQ(Bits(Row(t, 2, kFrames)), Bits(AllNaN(kFrames)));
   EXPECT_EQ(Bits(Row(a.ReadColumn("cases/snapshot_vessel_z"), 1, kFrames)), Bits(vessel));
   const std::size_t per_case = kFrames * kSubs;
-  for (const auto& [name, member] : {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
-                                     std::pair{"cases/snapshot_vx", &Snapshot::vx},
-                                     std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
+  for (const auto& [name, member] :
+       {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
+        std::pair{"cases/snapshot_vx", &Snapshot::vx}, std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
     const auto flat = a.ReadColumn(name);
     ASSERT_EQ(flat.size(), kCases * per_case) << name;
     std::vector<double> expected;
@@ -603,7 +609,8 @@ TEST_F(ArchiveRoundTrip, AttemptsAndRuns) {
             Bits(std::vector<double>{kRun0.end_time, kRun1.end_time}));
   EXPECT_EQ(f.Read<std::int32_t>("runs/ranks", H5T_NATIVE_INT32), (std::vector<std::int32_t>{3, 1}));
   EXPECT_EQ(f.Read<std::int32_t>("runs/exit_code", H5T_NATIVE_INT32), (std::vector<std::int32_t>{4, -1}));
-  EXPECT_EQ(Bits(f.Read<double>("runs/setup_s", H5T_NATIVE_DOUBLE)), Bits(std::vector<double>{kRun0.setup_s, kRun1.setup_s}));
+  EXPECT_EQ(Bits(f.Read<double>("runs/setup_s", H5T_NATIVE_DOUBLE)),
+            Bits(std::vector<double>{kRun0.setup_s, kRun1.setup_s}));
   EXPECT_EQ(Bits(f.Read<double>("runs/finalise_s", H5T_NATIVE_DOUBLE)),
             Bits(std::vector<double>{kRun0.finalise_s, kRun1.finalise_s}));
   EXPECT_EQ(Bits(f.Read<double>("runs/scheduler_busy_s", H5T_NATIVE_DOUBLE)),

@@ -53,8 +53,9 @@ TEST(BedStatic, ForceBalanceWithTube) {
   ASSERT_FALSE(world->failure().has_value());
   const SurfaceLevels levels = MeasureSurfaceLevels(*world);
   const Balance b = VerticalForce(*world);
-  std::printf("maeno1995 (Dc 30) settled: wall force %.2f now, %.2f mean (weight %.0f), KE %.3g, z_i %.2f z_o %.2f dz %.2f\n",
-              b.now, b.mean, kWeight, b.ke, levels.z_inside, levels.z_outside, levels.delta_z);
+  std::printf(
+      "maeno1995 (Dc 30) settled: wall force %.2f now, %.2f mean (weight %.0f), KE %.3g, z_i %.2f z_o %.2f dz %.2f\n",
+      b.now, b.mean, kWeight, b.ke, levels.z_inside, levels.z_outside, levels.delta_z);
   // At rest the vessel, tube and plate carry the weight; the residual motion
   // (M a_cm) is well below 1%.
   EXPECT_NEAR(b.now, kWeight, 0.01 * kWeight);
@@ -78,9 +79,9 @@ TEST(BedStatic, ForceBalanceAndSurfaceWithoutTube) {
 // ---- Lift-off of a single grain ----
 
 struct LiftOff {
-  double min_force = 0.0;        // smallest wall + plate force while in contact so far
-  double first_phase = -1.0;     // phase omega t (mod 2 pi) of the first step without contact
-  long flight_steps = 0;         // steps of that first flight
+  double min_force = 0.0;     // smallest wall + plate force while in contact so far
+  double first_phase = -1.0;  // phase omega t (mod 2 pi) of the first step without contact
+  long flight_steps = 0;      // steps of that first flight
   long contact_steps = 0;
 };
 
@@ -184,9 +185,10 @@ TEST(LiftOff, FirstLeavesNearSinEqualsOneOverGamma) {
   const double expected = std::asin(1.0 / 2.0);
   for (const Variant& v : kVariants) {
     const LiftOff r = Vibrate(v.shape, v.walls, 2.0, 2);
-    std::printf("%s, Gamma 2: first lift-off at phase %.4f rad (sin %.4f; rigid prediction %.4f, sin 0.5), "
-                "flight %ld steps\n",
-                v.name, r.first_phase, std::sin(r.first_phase), expected, r.flight_steps);
+    std::printf(
+        "%s, Gamma 2: first lift-off at phase %.4f rad (sin %.4f; rigid prediction %.4f, sin 0.5), "
+        "flight %ld steps\n",
+        v.name, r.first_phase, std::sin(r.first_phase), expected, r.flight_steps);
     ASSERT_GE(r.first_phase, 0.0) << v.name << " never left";
     if (v.shape == GrainShape::kDisc) {
       // One sub-particle on a contact with omega_0 = sqrt(600) = 24.5 >> omega = 3:

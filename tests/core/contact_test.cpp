@@ -125,8 +125,8 @@ TEST(ContactLaw, RestLengthsPerPairClass) {
   // Grain 0 at the origin. Checked by hand: every other pair is at least 0.03 apart.
   const Case cases[] = {
       {"c-c", 6.0 - kDelta, 0.0, kPi / 4, kPi / 4, 0, 5},
-      {"c-r", 7.0 - kDelta, 0.0, 0.0, kPi / 4, 1, 5},      // ring 1 of grain 0 at (3.5, 0)
-      {"r-r", 8.0 - kDelta, 0.0, 0.0, 0.0, 1, 5 + 3},      // ring 3 of grain 1 points at -x
+      {"c-r", 7.0 - kDelta, 0.0, 0.0, kPi / 4, 1, 5},  // ring 1 of grain 0 at (3.5, 0)
+      {"r-r", 8.0 - kDelta, 0.0, 0.0, 0.0, 1, 5 + 3},  // ring 3 of grain 1 points at -x
   };
   for (const Case& c : cases) {
     SceneDef s = scenes::Bare(2, GrainShape::kPoeschel);
@@ -153,8 +153,7 @@ TEST(ContactLaw, RestLengthsPerPairClass) {
     int i;
   };
   const WallCase wall_cases[] = {
-      {"c-v", 45.0, 4.5 - kDelta, kPi / 4, 0},
-      {"r-v", 45.0, 2.0 - kDelta + 3.5, -kPi / 2, 1},  // ring 1 points down
+      {"c-v", 45.0, 4.5 - kDelta, kPi / 4, 0}, {"r-v", 45.0, 2.0 - kDelta + 3.5, -kPi / 2, 1},  // ring 1 points down
   };
   for (const WallCase& c : wall_cases) {
     SceneDef s = scenes::Bare(1, GrainShape::kPoeschel);
@@ -177,10 +176,10 @@ TEST(ContactLaw, PlateAndContainmentAreOneSided) {
   s.plate.enabled = true;
   s.containment.enabled = true;
   World world(s);
-  world.PlaceGrain(0, 10.0, -0.01, 0, 0, 0);   // below the bottom line
-  world.PlaceGrain(1, 20.0, 0.01, 0, 0, 0);    // above: no force (no pull down)
-  world.PlaceGrain(2, -0.02, 30.0, 0, 0, 0);   // left of x = 0
-  world.PlaceGrain(3, 90.03, 30.0, 0, 0, 0);   // right of Dv = 90
+  world.PlaceGrain(0, 10.0, -0.01, 0, 0, 0);  // below the bottom line
+  world.PlaceGrain(1, 20.0, 0.01, 0, 0, 0);   // above: no force (no pull down)
+  world.PlaceGrain(2, -0.02, 30.0, 0, 0, 0);  // left of x = 0
+  world.PlaceGrain(3, 90.03, 30.0, 0, 0, 0);  // right of Dv = 90
   world.Refresh();
   const ParticleArrays& p = world.particles();
   EXPECT_NEAR(p.fz[0], 1200 * 0.01, 1e-9);

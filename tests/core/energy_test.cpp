@@ -49,12 +49,12 @@ void PlaceSmallBed(World& world, std::uint64_t seed, double speed) {
 
 // Largest excursion of a conserved quantity over a run, with the scales to judge it by.
 struct Drift {
-  double max_abs = 0.0;       // max |X(t) - X(0)|
-  double e0 = 0.0;            // Total() at t = 0
-  double turnover = 0.0;      // max(KE + elastic) over the run
-  double dissipated = 0.0;    // at the end
-  double wall_work = 0.0;     // at the end
-  long contacts_seen = 0;     // steps with a wall or plate force
+  double max_abs = 0.0;          // max |X(t) - X(0)|
+  double e0 = 0.0;               // Total() at t = 0
+  double turnover = 0.0;         // max(KE + elastic) over the run
+  double dissipated = 0.0;       // at the end
+  double wall_work = 0.0;        // at the end
+  long contacts_seen = 0;        // steps with a wall or plate force
   long grain_contacts_seen = 0;  // sampled every 50 steps: some grain-grain overlap
 };
 
@@ -92,10 +92,11 @@ TEST(Energy, ConservedWithoutDampingVesselAtRest) {
     World world(SmallBed(0.0, false, integrator));
     PlaceSmallBed(world, 7, 2.0);
     const Drift d = Track(world, 100000, [](const EnergyAccount& e) { return e.Total(); });
-    std::printf("[%s] gamma 0, 1e5 steps: E0 %.3f, max |E - E0| %.3e (rel. %.2e, rel. to KE+elastic %.3f: %.2e), "
-                "dissipated %.1e, wall steps %ld, grain-contact samples %ld\n",
-                integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.max_abs, d.max_abs / std::abs(d.e0),
-                d.turnover, d.max_abs / d.turnover, d.dissipated, d.contacts_seen, d.grain_contacts_seen);
+    std::printf(
+        "[%s] gamma 0, 1e5 steps: E0 %.3f, max |E - E0| %.3e (rel. %.2e, rel. to KE+elastic %.3f: %.2e), "
+        "dissipated %.1e, wall steps %ld, grain-contact samples %ld\n",
+        integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.max_abs, d.max_abs / std::abs(d.e0), d.turnover,
+        d.max_abs / d.turnover, d.dissipated, d.contacts_seen, d.grain_contacts_seen);
     EXPECT_GT(d.contacts_seen, 1000) << "the bed must actually collide with the vessel";
     EXPECT_GT(d.grain_contacts_seen, 20) << "the grains must collide with each other";
     EXPECT_EQ(d.dissipated, 0.0);  // gamma = 0: no dashpot anywhere
@@ -109,10 +110,11 @@ TEST(Energy, BudgetWithDampingVesselAtRest) {
     World world(SmallBed(2.0, false, integrator));
     PlaceSmallBed(world, 7, 2.0);
     const Drift d = Track(world, 100000, [](const EnergyAccount& e) { return e.Budget(); });
-    std::printf("[%s] gamma 2, 1e5 steps: E0 %.3f, dissipated %.3f, max |B - B0| %.3e (rel. to E0 %.2e, "
-                "to dissipated %.2e), grain-contact samples %ld\n",
-                integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.dissipated, d.max_abs,
-                d.max_abs / std::abs(d.e0), d.max_abs / d.dissipated, d.grain_contacts_seen);
+    std::printf(
+        "[%s] gamma 2, 1e5 steps: E0 %.3f, dissipated %.3f, max |B - B0| %.3e (rel. to E0 %.2e, "
+        "to dissipated %.2e), grain-contact samples %ld\n",
+        integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.dissipated, d.max_abs,
+        d.max_abs / std::abs(d.e0), d.max_abs / d.dissipated, d.grain_contacts_seen);
     EXPECT_GT(d.dissipated, 1000.0) << "the test needs substantial dissipation";
     EXPECT_EQ(d.wall_work, 0.0);  // the vessel is at rest
     // Same bound as the undamped case (1e-3 of E0); the budget adds the trapezoidal
@@ -129,10 +131,11 @@ TEST(Energy, BudgetVibrated) {
     world.SetTime(0.0);
     PlaceSmallBed(world, 7, 2.0);
     const Drift d = Track(world, 100000, [](const EnergyAccount& e) { return e.Budget(); });
-    std::printf("[%s] vibrated G5 w3, 1e5 steps: E0 %.3f, dissipated %.3f, wall work %.3f, max |B - B0| %.3e "
-                "(rel. to E0 %.2e, to wall work %.2e)\n",
-                integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.dissipated, d.wall_work, d.max_abs,
-                d.max_abs / std::abs(d.e0), d.max_abs / d.wall_work);
+    std::printf(
+        "[%s] vibrated G5 w3, 1e5 steps: E0 %.3f, dissipated %.3f, wall work %.3f, max |B - B0| %.3e "
+        "(rel. to E0 %.2e, to wall work %.2e)\n",
+        integrator == Integrator::kVerlet ? "Verlet" : "Gear", d.e0, d.dissipated, d.wall_work, d.max_abs,
+        d.max_abs / std::abs(d.e0), d.max_abs / d.wall_work);
     EXPECT_GT(d.wall_work, 1000.0) << "the vessel must feed the bed";
     // Measured 4.8e-4 (Verlet) and 4.5e-5 (Gear) of the wall work: Verlet's
     // residual is a steady O(dt^2) drift (see VerletBudgetResidualIsSecondOrder)
@@ -156,7 +159,8 @@ TEST(Energy, VerletBudgetResidualIsSecondOrder) {
       world.SetVesselMotion(CaseDrive(world));
       world.SetTime(0.0);
       PlaceSmallBed(world, 7, 2.0);
-      drift[k] = Track(world, std::lround(20.0 / world.dt()), [](const EnergyAccount& e) { return e.Budget(); }).max_abs;
+      drift[k] =
+          Track(world, std::lround(20.0 / world.dt()), [](const EnergyAccount& e) { return e.Budget(); }).max_abs;
     }
     std::printf("%s: budget drift %.3e at dt 1e-3, %.3e at dt 5e-4 (ratio %.2f)\n", vibrate ? "vibrated" : "at rest",
                 drift[0], drift[1], drift[0] / drift[1]);

@@ -174,9 +174,11 @@ TEST(FreeGrain, ModeFrequenciesAndDecayFromTrajectory) {
       const double rate = expected[m] / 600.0;
       // Damped frequency sqrt(omega^2 - rate^2).
       const double omega_d = std::sqrt(omega * omega - rate * rate);
-      std::printf("[%s] mode %d: omega %.4f (expected %.4f), damped omega %.4f (%.4f), decay %.4f (%.4f), undamped decay %.1e\n",
-                  integrator == Integrator::kVerlet ? "Verlet" : "Gear", m, undamped.omega, omega, damped.omega,
-                  omega_d, damped.rate, rate, undamped.rate);
+      std::printf(
+          "[%s] mode %d: omega %.4f (expected %.4f), damped omega %.4f (%.4f), decay %.4f (%.4f), undamped decay "
+          "%.1e\n",
+          integrator == Integrator::kVerlet ? "Verlet" : "Gear", m, undamped.omega, omega, damped.omega, omega_d,
+          damped.rate, rate, undamped.rate);
       // Verlet's phase error (omega dt)^2 / 24 < 1e-4 at omega < 47, dt = 1e-3;
       // zero-crossing interpolation over 3 time units adds ~1e-6.
       EXPECT_NEAR(undamped.omega / omega, 1.0, 3e-4) << "mode " << m;
@@ -261,9 +263,10 @@ TEST(FreeGrain, CollidingGrainsConserveMomenta) {
           }
     }
     const bool verlet = integrator == Integrator::kVerlet;
-    std::printf("[%s] colliding grains: contact steps %d, vx of centre 0: %.3f -> %.3f, max |dP| %.2e, max |dL| %.2e "
-                "(L0 %.3f)\n",
-                verlet ? "Verlet" : "Gear", contact_steps, vx0, world.particles().vx[0], worst_p, worst_l, l0);
+    std::printf(
+        "[%s] colliding grains: contact steps %d, vx of centre 0: %.3f -> %.3f, max |dP| %.2e, max |dL| %.2e "
+        "(L0 %.3f)\n",
+        verlet ? "Verlet" : "Gear", contact_steps, vx0, world.particles().vx[0], worst_p, worst_l, l0);
     EXPECT_GT(contact_steps, 50) << "the grains must collide";
     EXPECT_LT(world.particles().vx[0], 0.5 * vx0) << "the collision must change the motion";
     // Both integrators update P linearly from pairwise-antisymmetric forces: exact to round-off.

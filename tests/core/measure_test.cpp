@@ -36,15 +36,15 @@ TEST(SurfaceHeight, FractionalRankRule) {
     double m, expected;
   };
   const Case cases[] = {
-      {3, 19.0},    // r = 2: h2
-      {4, 18.5},    // r = 2.5: (h2 + h3) / 2
-      {5, 18.0},    // r = 3: h3
-      {10, 15.5},   // r = 5.5: (h5 + h6) / 2
-      {11, 15.0},   // r = 6: h6
-      {12, 14.5},   // r = 6.5: (h6 + h7) / 2
-      {15, 13.0},   // r = 8: h8 (no tube, Dv = 90)
-      {1, 20.0},    // r = 1: the top grain
-      {4.5, 18.25}, // r = 2.75: 0.25 h2 + 0.75 h3
+      {3, 19.0},     // r = 2: h2
+      {4, 18.5},     // r = 2.5: (h2 + h3) / 2
+      {5, 18.0},     // r = 3: h3
+      {10, 15.5},    // r = 5.5: (h5 + h6) / 2
+      {11, 15.0},    // r = 6: h6
+      {12, 14.5},    // r = 6.5: (h6 + h7) / 2
+      {15, 13.0},    // r = 8: h8 (no tube, Dv = 90)
+      {1, 20.0},     // r = 1: the top grain
+      {4.5, 18.25},  // r = 2.75: 0.25 h2 + 0.75 h3
   };
   for (const Case& c : cases) {
     std::vector<double> h = OneToTwenty();
@@ -110,7 +110,8 @@ TEST(SurfaceLevels, HandBuiltBedsWithTube) {
     SceneDef sw = s;
     sw.grains.count = static_cast<int>(x.size());
     World world(sw);
-    for (std::size_t g = 0; g < x.size(); ++g) world.PlaceGrain(static_cast<int>(g), x[g], z[g], 0.4 * static_cast<double>(g), 0, 0);
+    for (std::size_t g = 0; g < x.size(); ++g)
+      world.PlaceGrain(static_cast<int>(g), x[g], z[g], 0.4 * static_cast<double>(g), 0, 0);
     const SurfaceLevels from_world = MeasureSurfaceLevels(world);
     EXPECT_DOUBLE_EQ(from_world.z_inside, c.z_inside);
     EXPECT_DOUBLE_EQ(from_world.z_outside, c.z_outside);
@@ -156,8 +157,8 @@ struct Script {
     tracker.Track(x, z);
   }
   void Strobe() { tracker.Strobe(x, z); }
-  long V(int i, int j) const { return tracker.vertical_faces()[j * (tracker.nx() - 1) + i]; }   // face i|i+1, row j
-  long H(int i, int j) const { return tracker.horizontal_faces()[j * tracker.nx() + i]; }        // face j|j+1, column i
+  long V(int i, int j) const { return tracker.vertical_faces()[j * (tracker.nx() - 1) + i]; }  // face i|i+1, row j
+  long H(int i, int j) const { return tracker.horizontal_faces()[j * tracker.nx() + i]; }      // face j|j+1, column i
   long NonZeroFaces() const {
     long n = 0;
     for (long f : tracker.vertical_faces()) n += f != 0;

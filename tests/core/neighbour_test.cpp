@@ -283,7 +283,8 @@ TEST(Neighbours, BruteForceRunGivesTheSameTrajectory) {
     brute.Step();
     const ParticleArrays& a = lists.particles();
     const ParticleArrays& b = brute.particles();
-    for (std::size_t i = 0; i < a.size(); ++i) worst = std::max({worst, std::abs(a.x[i] - b.x[i]), std::abs(a.z[i] - b.z[i])});
+    for (std::size_t i = 0; i < a.size(); ++i)
+      worst = std::max({worst, std::abs(a.x[i] - b.x[i]), std::abs(a.z[i] - b.z[i])});
   }
   std::printf("Verlet lists vs brute force after 1500 steps: max position difference %.2e\n", worst);
   // Round-off of ~1e-16 per force sum, amplified by the collisions of a

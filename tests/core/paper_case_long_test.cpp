@@ -20,11 +20,12 @@ TEST(PaperCaseLong, HealthyAndBudgetClosedAtGamma7Omega3) {
   const CaseResult r = RunCase(s);
   ASSERT_EQ(r.status, CaseStatus::kDone) << r.reason;
   const CaseMonitors& m = r.monitors;
-  std::printf("G7 w3 Dc18: %.1f s, dz %.2f +- %.2f (initial %.2f), I %.0f (%.1f per period), energy residual %.2e, "
-              "max strain %.3f, containment %ld, outside %d, tunnelling max %d mean %.1f, below bottom %d\n",
-              r.wall_s, r.delta_z_mean, r.delta_z_sem, r.initial_delta_z, r.I, r.I_per_period, m.energy_residual,
-              m.max_spring_strain, m.containment_activations, m.max_grains_outside, m.max_tunnelling,
-              m.mean_tunnelling, m.max_below_bottom);
+  std::printf(
+      "G7 w3 Dc18: %.1f s, dz %.2f +- %.2f (initial %.2f), I %.0f (%.1f per period), energy residual %.2e, "
+      "max strain %.3f, containment %ld, outside %d, tunnelling max %d mean %.1f, below bottom %d\n",
+      r.wall_s, r.delta_z_mean, r.delta_z_sem, r.initial_delta_z, r.I, r.I_per_period, m.energy_residual,
+      m.max_spring_strain, m.containment_activations, m.max_grains_outside, m.max_tunnelling, m.mean_tunnelling,
+      m.max_below_bottom);
   std::printf("  max overlaps: c-c %.3f c-r %.3f r-r %.3f c-v %.3f r-v %.3f plate %.3f\n", m.max_overlap[0],
               m.max_overlap[1], m.max_overlap[2], m.max_overlap[3], m.max_overlap[4], m.max_overlap[5]);
   // The case fails when a spring strain exceeds the scene's torn_strain (0.9 for

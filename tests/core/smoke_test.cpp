@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+
 #include <cstdio>
 
 #include "vibrobed/core/case_runner.hpp"
@@ -14,7 +15,8 @@ TEST(Smoke, PaperCaseShortRunFinishes) {
   const CaseResult r = RunCase(s);
   EXPECT_EQ(r.status, CaseStatus::kDone) << r.reason;
   EXPECT_EQ(r.delta_z.size(), 2u);
-  std::printf("wall %.2f s settle %ld steps %ld dz %g I %g sps %.3g builds %ld\n", r.wall_s, r.settle_steps, r.steps, r.initial_delta_z, r.I, r.sub_particle_steps_per_s, r.monitors.neighbour_builds);
+  std::printf("wall %.2f s settle %ld steps %ld dz %g I %g sps %.3g builds %ld\n", r.wall_s, r.settle_steps, r.steps,
+              r.initial_delta_z, r.I, r.sub_particle_steps_per_s, r.monitors.neighbour_builds);
   for (int k = 0; k < 8; ++k) std::printf("%s %.3f\n", kPhaseNames[k].data(), r.profile.seconds[k]);
 }
 

@@ -67,15 +67,17 @@ CaseResult RunAndCheck(const std::string& name, const SceneDef& s, int allowed_f
   const CaseResult r = RunCase(s);
   const CaseMonitors& m = r.monitors;
   const int folded = m.max_folded_grains;
-  std::printf("[%s] %s in %.1f s (dt %.5g, %ld + %ld steps): max strain %.3f (torn_strain %.2f), energy residual "
-              "%.2e, grains outside max %d, containment %ld, tunnelling max %d, below bottom max %d, dz %.2f, I %.0f\n",
-              name.c_str(), StatusName(r.status), r.wall_s, r.dt, r.settle_steps, r.steps, m.max_spring_strain,
-              s.run.torn_strain, m.energy_residual, m.max_grains_outside, m.containment_activations, m.max_tunnelling,
-              m.max_below_bottom, r.delta_z_mean, r.I);
-  std::printf("[%s]   max overlaps c-c %.3f c-r %.3f r-r %.3f c-v %.3f r-v %.3f plate %.3f; folded grains max %d "
-              "over %zu period ends%s%s\n",
-              name.c_str(), m.max_overlap[0], m.max_overlap[1], m.max_overlap[2], m.max_overlap[3], m.max_overlap[4],
-              m.max_overlap[5], folded, r.strobe_time.size(), r.reason.empty() ? "" : "; reason: ", r.reason.c_str());
+  std::printf(
+      "[%s] %s in %.1f s (dt %.5g, %ld + %ld steps): max strain %.3f (torn_strain %.2f), energy residual "
+      "%.2e, grains outside max %d, containment %ld, tunnelling max %d, below bottom max %d, dz %.2f, I %.0f\n",
+      name.c_str(), StatusName(r.status), r.wall_s, r.dt, r.settle_steps, r.steps, m.max_spring_strain,
+      s.run.torn_strain, m.energy_residual, m.max_grains_outside, m.containment_activations, m.max_tunnelling,
+      m.max_below_bottom, r.delta_z_mean, r.I);
+  std::printf(
+      "[%s]   max overlaps c-c %.3f c-r %.3f r-r %.3f c-v %.3f r-v %.3f plate %.3f; folded grains max %d "
+      "over %zu period ends%s%s\n",
+      name.c_str(), m.max_overlap[0], m.max_overlap[1], m.max_overlap[2], m.max_overlap[3], m.max_overlap[4],
+      m.max_overlap[5], folded, r.strobe_time.size(), r.reason.empty() ? "" : "; reason: ", r.reason.c_str());
   // Numerical health: the case ran to the end, finite, with a closed budget.
   EXPECT_EQ(r.status, CaseStatus::kDone) << name << ": " << r.reason << " at step " << r.fail_step;
   EXPECT_TRUE(std::isfinite(r.final_kinetic_energy)) << name;
@@ -230,8 +232,8 @@ struct WorldRun {
   double residual = 0.0;      // as CaseResult monitors.energy_residual, every 100 steps
   double seconds = 0.0;
   bool finite = true;
-  int outside = 0;            // grains outside the vessel at the end (CountGrainsOutside)
-  int folded = 0;             // grains folded at the end (World::CountFoldedGrains)
+  int outside = 0;  // grains outside the vessel at the end (CountGrainsOutside)
+  int folded = 0;   // grains folded at the end (World::CountFoldedGrains)
   std::string failure;
 };
 
@@ -250,8 +252,8 @@ WorldRun Track(World& world, long steps) {
   }
   const ParticleArrays& p = world.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    r.finite = r.finite && std::isfinite(p.x[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
-               std::isfinite(p.vz[i]);
+    r.finite =
+        r.finite && std::isfinite(p.x[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) && std::isfinite(p.vz[i]);
   }
   r.max_strain = world.monitors().max_spring_strain;
   r.final_strain = CurrentMaxStrain(world);
@@ -263,10 +265,11 @@ WorldRun Track(World& world, long steps) {
 }
 
 void Print(const std::string& name, const WorldRun& r) {
-  std::printf("[%s] %.2f s: max strain %.3f, final strain %.3f, folded %d, energy residual %.2e, outside %d, "
-              "finite %d%s%s\n",
-              name.c_str(), r.seconds, r.max_strain, r.final_strain, r.folded, r.residual, r.outside, r.finite ? 1 : 0,
-              r.failure.empty() ? "" : ", failure: ", r.failure.c_str());
+  std::printf(
+      "[%s] %.2f s: max strain %.3f, final strain %.3f, folded %d, energy residual %.2e, outside %d, "
+      "finite %d%s%s\n",
+      name.c_str(), r.seconds, r.max_strain, r.final_strain, r.folded, r.residual, r.outside, r.finite ? 1 : 0,
+      r.failure.empty() ? "" : ", failure: ", r.failure.c_str());
 }
 
 SceneDef ImpactScene(int grains, WallKind walls) {
@@ -319,7 +322,9 @@ TEST(Stability, HeadOnGrainImpacts) {
       EXPECT_EQ(r.folded, 0) << name;
       EXPECT_LT(r.residual, kImpactResidual) << name;
       EXPECT_LT(r.max_strain, kPaperTornStrain) << name;
-      if (factor <= 3.0) EXPECT_FALSE(passed) << name;
+      if (factor <= 3.0) {
+        EXPECT_FALSE(passed) << name;
+      }
     }
   }
 }
@@ -406,9 +411,10 @@ TEST(Stability, GrainWedgedBetweenWallDiscs) {
     const std::string name = ring_first ? "ring disc wedged" : "centre disc wedged";
     Print(name, r);
     const ParticleArrays& p = world.particles();
-    std::printf("[%s]   grain centre at x %.2f, z %.2f in the vessel frame; max overlaps r-v %.3f c-v %.3f plate %.3f\n",
-                name.c_str(), p.x[0], p.z[0] - world.vessel_z(), world.monitors().max_overlap[kRingWall],
-                world.monitors().max_overlap[kCentreWall], world.monitors().max_overlap[kPlate]);
+    std::printf(
+        "[%s]   grain centre at x %.2f, z %.2f in the vessel frame; max overlaps r-v %.3f c-v %.3f plate %.3f\n",
+        name.c_str(), p.x[0], p.z[0] - world.vessel_z(), world.monitors().max_overlap[kRingWall],
+        world.monitors().max_overlap[kCentreWall], world.monitors().max_overlap[kPlate]);
     EXPECT_TRUE(r.finite) << name;
     EXPECT_TRUE(r.failure.empty()) << name << ": " << r.failure;
     EXPECT_EQ(r.outside, 0) << name;

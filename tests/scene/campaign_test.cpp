@@ -10,9 +10,7 @@
 namespace vibrobed::scene::testing {
 namespace {
 
-std::string SceneLine() {
-  return "scene = \"" + ShippedScene("maeno1995.toml").string() + "\"\n";
-}
+std::string SceneLine() { return "scene = \"" + ShippedScene("maeno1995.toml").string() + "\"\n"; }
 
 CampaignDef LoadText(const std::string& name, const std::string& body) {
   return LoadCampaign(WriteTempFile(name, "[campaign]\n" + SceneLine() + body));
@@ -106,9 +104,10 @@ set = { "run.periods" = 60.0 }
 }
 
 TEST(Campaign, AllCampaignKeys) {
-  const CampaignDef c = LoadCampaign(WriteTempFile("full.toml", "[campaign]\nname = \"full\"\n" + SceneLine() +
-                                                                    "replicas = 3\nseed = 42\noutput = \"out/full.h5\"\n"
-                                                                    "case_wall_time_limit_s = 600\n"));
+  const CampaignDef c =
+      LoadCampaign(WriteTempFile("full.toml", "[campaign]\nname = \"full\"\n" + SceneLine() +
+                                                  "replicas = 3\nseed = 42\noutput = \"out/full.h5\"\n"
+                                                  "case_wall_time_limit_s = 600\n"));
   EXPECT_EQ(c.name, "full");
   EXPECT_EQ(c.replicas, 3);
   EXPECT_EQ(c.seed, 42U);
@@ -119,8 +118,7 @@ TEST(Campaign, AllCampaignKeys) {
 }
 
 TEST(Campaign, BaseSceneErrorsAreCaughtAtLoad) {
-  const InputError e =
-      CatchInputError([] { LoadText("base_bad.toml", "[set]\n\"run.transient_periods\" = 50\n"); });
+  const InputError e = CatchInputError([] { LoadText("base_bad.toml", "[set]\n\"run.transient_periods\" = 50\n"); });
   EXPECT_EQ(e.key(), "run.transient_periods");
   EXPECT_TRUE(Contains(e.what(), "base_bad.toml:4")) << e.what();
 }

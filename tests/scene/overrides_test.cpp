@@ -108,8 +108,8 @@ TEST(SceneSet, FileLinesSurviveACopy) {
 }
 
 TEST(LoadScene, AppliesOverrides) {
-  const SceneDef def = LoadScene(ShippedScene("maeno1995_notube.toml"),
-                                 {"tube.dc=24", "drive.gamma = 7", "run.integrator=gear"});
+  const SceneDef def =
+      LoadScene(ShippedScene("maeno1995_notube.toml"), {"tube.dc=24", "drive.gamma = 7", "run.integrator=gear"});
   EXPECT_TRUE(def.tube.enabled);
   EXPECT_EQ(def.tube.dc, 24.0);
   EXPECT_EQ(def.drive.gamma, 7.0);

@@ -13,9 +13,7 @@
 namespace vibrobed::scene::testing {
 
 inline std::filesystem::path SourceDir() { return VIBROBED_SOURCE_DIR; }
-inline std::filesystem::path ShippedScene(std::string_view name) {
-  return SourceDir() / "campaigns" / "scenes" / name;
-}
+inline std::filesystem::path ShippedScene(std::string_view name) { return SourceDir() / "campaigns" / "scenes" / name; }
 
 // Write `text` to a fresh file in the test temp dir and return its path.
 inline std::filesystem::path WriteTempFile(const std::string& name, const std::string& text) {

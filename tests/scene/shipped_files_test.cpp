@@ -43,8 +43,7 @@ TEST(ShippedScenes, Maeno1995IsThePapersCase) {
   EXPECT_EQ(d.tube.dc, 30.0);
   EXPECT_EQ(d.tube.hs, 45.0);
   EXPECT_EQ(d.tube.hc, 105.0);
-  EXPECT_TRUE(d.drive.enabled && d.plate.enabled && d.containment.enabled && d.gravity.enabled &&
-              d.internal_damping);
+  EXPECT_TRUE(d.drive.enabled && d.plate.enabled && d.containment.enabled && d.gravity.enabled && d.internal_damping);
   EXPECT_TRUE(d.measure.delta_z && d.measure.flow && d.measure.monitors);
   EXPECT_FALSE(d.measure.energy);
   EXPECT_EQ(d.run.periods, 40.0);
@@ -141,7 +140,7 @@ TEST(ShippedCampaigns, QuickIsSmall) {
     while (a < index.size() && ++index[a] == c.axes[a].values.size()) index[a++] = 0;
     if (a == index.size()) break;
   }
-  EXPECT_GE(cases, 8);   // enough points for every figure to have something to show
+  EXPECT_GE(cases, 8);  // enough points for every figure to have something to show
   EXPECT_LE(cases, 32);
   EXPECT_LT(cost, 3e9) << cases << " cases";
 }

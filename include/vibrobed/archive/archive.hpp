@@ -29,10 +29,10 @@ struct Layout {
   std::int64_t grid_points = 0;
   int replicas = 1;
   std::vector<std::string> axis_keys;
-  int max_periods = 1;         // columns of the strobe series
-  int max_window = 1;          // columns of the per-window-period series
+  int max_periods = 1;  // columns of the strobe series
+  int max_window = 1;   // columns of the per-window-period series
   int flow_nx = 1, flow_nz = 1;
-  int snapshot_frames = 0;     // 0: no snapshot datasets
+  int snapshot_frames = 0;  // 0: no snapshot datasets
   std::int64_t sub_particles = 0;
   std::int64_t attempt_capacity = 0;
 };
@@ -42,7 +42,7 @@ struct CasePlan {
   std::int64_t grid_index = 0;
   int replica = 0;
   std::uint64_t seed = 0;
-  std::vector<double> params;  // one per axis
+  std::vector<double> params;           // one per axis
   double gamma = 0, omega = 0, dc = 0;  // effective scene values (NaN when no tube)
 };
 
@@ -58,22 +58,22 @@ struct Provenance {
 
 struct AttemptRecord {
   std::int64_t case_id = -1;
-  int run = 0;                 // index into /runs
-  int outcome = 0;             // CaseStatus
+  int run = 0;      // index into /runs
+  int outcome = 0;  // CaseStatus
   std::string reason;
   int worker_rank = 0;
   std::string host;
   double start_time = 0, end_time = 0, wall_s = 0;
-  double write_s = 0;          // archive writes of this attempt
+  double write_s = 0;  // archive writes of this attempt
 };
 
 struct RunRecord {
-  std::string kind;            // sweep, resume, rerun, run
+  std::string kind;  // sweep, resume, rerun, run
   std::string command;
   double start_time = 0, end_time = 0;
   int ranks = 1;
   std::string git_commit;
-  int exit_code = -1;          // -1 while running
+  int exit_code = -1;  // -1 while running
   double setup_s = 0, finalise_s = 0, scheduler_busy_s = 0;
 };
 
@@ -118,8 +118,8 @@ class Archive {
   // Independent raw writes (any rank).
   void WriteRunning(std::int64_t case_id, int rank, const std::string& host, double start_time);
   // All result rows but the status; WriteStatus afterwards commits the case.
-  void WriteResult(std::int64_t case_id, const CaseResult& result, int rank, const std::string& host,
-                   double start_time, double end_time);
+  void WriteResult(std::int64_t case_id, const CaseResult& result, int rank, const std::string& host, double start_time,
+                   double end_time);
   void WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason);
   void WriteAttempt(std::int64_t slot, const AttemptRecord& attempt);
   void WriteAttemptOutcome(std::int64_t slot, int outcome, const std::string& reason);

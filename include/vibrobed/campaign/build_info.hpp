@@ -9,7 +9,7 @@ struct BuildInfo {
   std::string git_commit;
   bool git_dirty = false;
   std::string compiler;
-  std::string mpi_version;   // empty unless MPI is initialised
+  std::string mpi_version;  // empty unless MPI is initialised
   std::string hdf5_version;
 };
 

@@ -11,7 +11,7 @@
 namespace vibrobed::campaign {
 
 struct PlannedCase {
-  std::int64_t case_id = 0;      // grid_index * replicas + replica
+  std::int64_t case_id = 0;  // grid_index * replicas + replica
   std::int64_t grid_index = 0;
   int replica = 0;
   std::uint64_t seed = 0;        // CaseSeed(campaign seed, case_id)

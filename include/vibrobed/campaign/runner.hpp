@@ -5,7 +5,6 @@
 #pragma once
 
 #include <boost/mpi/communicator.hpp>
-
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -15,11 +14,11 @@ namespace vibrobed::campaign {
 
 // Exit codes of sweep, resume and rerun (docs/CAMPAIGNS.md).
 enum ExitCode : int {
-  kExitDone = 0,         // every case done
-  kExitInternal = 1,     // unexpected error
-  kExitBadInput = 2,     // bad campaign, scene, archive or command line; nothing was changed
-  kExitSomeFailed = 4,   // the campaign completed, some cases failed (see vibrobed status)
-  kExitResumable = 75,   // stopped by SIGTERM/SIGUSR1: resume continues it (EX_TEMPFAIL)
+  kExitDone = 0,        // every case done
+  kExitInternal = 1,    // unexpected error
+  kExitBadInput = 2,    // bad campaign, scene, archive or command line; nothing was changed
+  kExitSomeFailed = 4,  // the campaign completed, some cases failed (see vibrobed status)
+  kExitResumable = 75,  // stopped by SIGTERM/SIGUSR1: resume continues it (EX_TEMPFAIL)
 };
 
 struct RunnerOptions {
@@ -36,8 +35,8 @@ struct RerunSelection {
   std::string where;  // e.g. "gamma==7 && omega==3"
 };
 
-int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file,
-          const std::optional<std::string>& out, const RunnerOptions& options);
+int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
+          const RunnerOptions& options);
 int Resume(const boost::mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options);
 int Rerun(const boost::mpi::communicator& comm, const std::string& archive_path, const RerunSelection& selection,
           const RunnerOptions& options);

@@ -26,24 +26,24 @@ struct CaseMonitors {
   std::array<double, kPairClassCount> max_overlap{};
   double max_spring_strain = 0.0;
   long containment_activations = 0;
-  int max_grains_outside = 0;       // over strobes
-  int max_tunnelling = 0;           // ring discs inside a foreign centre disc, max over strobes
+  int max_grains_outside = 0;  // over strobes
+  int max_tunnelling = 0;      // ring discs inside a foreign centre disc, max over strobes
   double mean_tunnelling = 0.0;
-  int max_below_bottom = 0;         // sub-particles below the bottom line, max over strobes
-  int max_folded_grains = 0;        // World::CountFoldedGrains, max over strobes (recorded, not a failure)
+  int max_below_bottom = 0;   // sub-particles below the bottom line, max over strobes
+  int max_folded_grains = 0;  // World::CountFoldedGrains, max over strobes (recorded, not a failure)
   double energy_residual = std::numeric_limits<double>::quiet_NaN();  // |budget drift| / energy scale
   long neighbour_builds = 0;
 };
 
 struct CaseResult {
   CaseStatus status = CaseStatus::kPending;
-  std::string reason;            // why it failed, empty when done
+  std::string reason;  // why it failed, empty when done
   long fail_step = -1;
-  long steps = 0;                // steps after t = 0
+  long steps = 0;  // steps after t = 0
   long settle_steps = 0;
   double dt = 0.0;
-  double wall_s = 0.0;           // whole case
-  double timed_wall_s = 0.0;     // measurement window only
+  double wall_s = 0.0;                    // whole case
+  double timed_wall_s = 0.0;              // measurement window only
   double sub_particle_steps_per_s = 0.0;  // over the measurement window
   std::uint64_t seed = 0;
   std::uint64_t state_hash = 0;
@@ -62,8 +62,8 @@ struct CaseResult {
   int window_periods = 0;
   double I = std::numeric_limits<double>::quiet_NaN();
   double I_per_period = std::numeric_limits<double>::quiet_NaN();  // I / window periods
-  std::vector<double> I_period;       // Sum |net flux| within each window period
-  std::vector<double> gross_period;   // all face crossings within each window period
+  std::vector<double> I_period;                                    // Sum |net flux| within each window period
+  std::vector<double> gross_period;                                // all face crossings within each window period
   int flow_nx = 0, flow_nz = 0;
   double flow_cell = 0.0;
   std::vector<double> flow_jx, flow_jz, displacement_x, displacement_z;

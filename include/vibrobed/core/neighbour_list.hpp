@@ -61,15 +61,14 @@ class NeighbourList {
   void BuildSecondWalls(const ParticleArrays& p, const WallDiscs& walls, const std::vector<double>& wall_z_offset,
                         const std::vector<bool>& body_selected, double wall_radius, double skin);
   // Same lists by all-pairs search (test oracle); the second wall list is left empty.
-  void BuildBruteForce(const ParticleArrays& p, const WallDiscs& walls,
-                       const std::vector<double>& wall_z_offset, const std::vector<bool>& body_selected,
-                       double wall_radius, double skin);
+  void BuildBruteForce(const ParticleArrays& p, const WallDiscs& walls, const std::vector<double>& wall_z_offset,
+                       const std::vector<bool>& body_selected, double wall_radius, double skin);
 
   const PairList& mobile() const { return mobile_; }
   const PairList& wall() const { return wall_; }
   const PairList& second_wall() const { return second_wall_; }
-  long builds() const { return builds_; }              // mobile list (with or without walls)
-  long wall_builds() const { return wall_builds_; }    // first wall list alone
+  long builds() const { return builds_; }            // mobile list (with or without walls)
+  long wall_builds() const { return wall_builds_; }  // first wall list alone
   long second_builds() const { return second_builds_; }
 
  private:

@@ -8,14 +8,14 @@
 namespace vibrobed {
 
 enum class Phase : int {
-  kIntegrate = 0,   // both Verlet half-steps, or Gear predict and correct
-  kNeighbours,      // displacement check and list rebuilds
-  kBonds,           // internal springs
-  kPairs,           // grain-grain contacts
-  kWalls,           // grain-wall contacts, plate, containment, flat walls
-  kFields,          // gravity and drag
-  kChecks,          // blow-up detection
-  kMeasure,         // measurements (timed by the case runner)
+  kIntegrate = 0,  // both Verlet half-steps, or Gear predict and correct
+  kNeighbours,     // displacement check and list rebuilds
+  kBonds,          // internal springs
+  kPairs,          // grain-grain contacts
+  kWalls,          // grain-wall contacts, plate, containment, flat walls
+  kFields,         // gravity and drag
+  kChecks,         // blow-up detection
+  kMeasure,        // measurements (timed by the case runner)
   kCount,
 };
 

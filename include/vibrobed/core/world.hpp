@@ -36,8 +36,8 @@ struct EnergyAccount {
 // Running diagnostics gathered inside the force loops (SPEC 7.3).
 struct ForceMonitors {
   std::array<double, kPairClassCount> max_overlap{};
-  double max_spring_strain = 0.0;       // max |d - l| / l of internal springs
-  long containment_activations = 0;     // sub-particle-steps with a side backstop pushing
+  double max_spring_strain = 0.0;    // max |d - l| / l of internal springs
+  long containment_activations = 0;  // sub-particle-steps with a side backstop pushing
 };
 
 struct Failure {
@@ -192,8 +192,8 @@ class World {
   StepProfile profile_;
   EnergyAccount energy_;
   ForceMonitors monitors_;
-  double power_in_ = 0.0;      // wall power of the last force evaluation
-  double power_lost_ = 0.0;    // dissipated power of the last force evaluation
+  double power_in_ = 0.0;    // wall power of the last force evaluation
+  double power_lost_ = 0.0;  // dissipated power of the last force evaluation
   bool have_power_ = false;
   double wall_fz_ = 0.0;
   std::optional<Failure> failure_;

@@ -36,12 +36,12 @@ struct CampaignDef {
   std::filesystem::path scene_file;  // base scene, resolved relative to the campaign file
   std::string scene_text;
   std::vector<std::pair<std::string, std::string>> set;  // overrides for every case
-  std::vector<Axis> axes;            // grid = Cartesian product, first axis slowest
+  std::vector<Axis> axes;                                // grid = Cartesian product, first axis slowest
   std::vector<CaseOverride> overrides;
-  int replicas = 1;                  // seed replicas per grid point, >= 1
-  std::uint64_t seed = 1;            // campaign seed
-  std::string output;                // archive path, relative to the working directory
-  double case_wall_time_limit_s = 0; // 0: none
+  int replicas = 1;                   // seed replicas per grid point, >= 1
+  std::uint64_t seed = 1;             // campaign seed
+  std::string output;                 // archive path, relative to the working directory
+  double case_wall_time_limit_s = 0;  // 0: none
 };
 
 // Throws InputError naming file, line and key.
