@@ -1,4 +1,5 @@
 // vibrobed run SCENE: one case from the command line.
+#include <fmt/format.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -50,14 +51,15 @@ class ProgressLine {
 };
 
 std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
-  std::string text = "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"" + scene.name +
-                     "\"\nscene = \"" + fs::absolute(o.scene_file).string() +
-                     "\"\nreplicas = 1\nseed = " + std::to_string(scene.run.seed) + "\n";
+  std::string text = fmt::format(
+      "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"{}\"\nscene = \"{}\"\n"
+      "replicas = 1\nseed = {}\n",
+      scene.name, fs::absolute(o.scene_file).string(), scene.run.seed);
   if (!o.overrides.empty()) {
     text += "[set]\n";
     for (const auto& kv : o.overrides) {
       const auto eq = kv.find('=');
-      text += "\"" + kv.substr(0, eq) + "\" = " + kv.substr(eq + 1) + "\n";
+      text += fmt::format("\"{}\" = {}\n", kv.substr(0, eq), kv.substr(eq + 1));
     }
   }
   return text;
