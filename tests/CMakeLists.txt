@@ -1,5 +1,17 @@
 include(GoogleTest)
 
+# The MPI settings of tools/env.sh, for every test that starts mpirun (tests/app,
+# tests/reliability, tests/tools): Open MPI refuses to run as root without them,
+# 3 ranks on 2 cores need oversubscription, and the rest keep it to loopback.
+set(VIBROBED_MPI_TEST_ENV
+    OMPI_ALLOW_RUN_AS_ROOT=1
+    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1
+    OMPI_MCA_btl=self,vader,tcp
+    OMPI_MCA_btl_tcp_if_include=lo
+    OMPI_MCA_oob_tcp_if_include=lo
+    OMPI_MCA_pml=ob1)
+
 add_subdirectory(core)
 file(GLOB _scene_tests ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
 if(_scene_tests)

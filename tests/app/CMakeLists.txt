@@ -5,19 +5,17 @@
 # initialises MPI (Archive::Create is collective, here over MPI_COMM_SELF).
 add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp)
 target_link_libraries(archive_tests PRIVATE vibrobed_campaign GTest::gtest)
-# The MPI settings of tools/env.sh: Open MPI refuses to run as root without them,
-# 3 ranks on 2 cores need oversubscription, and the rest keep it to loopback.
-set(VIBROBED_MPI_TEST_ENV
-    OMPI_ALLOW_RUN_AS_ROOT=1
-    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-    OMPI_MCA_rmaps_base_oversubscribe=1
-    OMPI_MCA_btl=self,vader,tcp
-    OMPI_MCA_btl_tcp_if_include=lo
-    OMPI_MCA_oob_tcp_if_include=lo
-    OMPI_MCA_pml=ob1)
+# VIBROBED_MPI_TEST_ENV: tests/CMakeLists.txt.
 gtest_discover_tests(archive_tests
   DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "archive" ENVIRONMENT "${VIBROBED_MPI_TEST_ENV}")
+  PROPERTIES LABELS "archive")
+# The MPI environment goes on the discovered tests by a CTest include file read
+# after the discovery's: gtest_discover_tests(PROPERTIES ENVIRONMENT list) keeps
+# only the list's first element (CMake 3.25 flattens PROPERTIES into one list).
+# archive_tests_TESTS is the discovery's list of test names.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/archive_tests_env.cmake
+     "set_tests_properties(\${archive_tests_TESTS} PROPERTIES ENVIRONMENT [==[${VIBROBED_MPI_TEST_ENV}]==])\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/archive_tests_env.cmake)
 
 # (a) The CLI and the MPI campaign runner end to end, with real mpirun: pytest
 # over this directory (Debian's python has h5py, numpy and pytest).

@@ -2,18 +2,10 @@
 # pytest over this directory with real mpirun (Debian's python has h5py, numpy and pytest).
 # Added by tests/CMakeLists.txt inside if(NOT VIBROBED_CORE_ONLY).
 
-# The MPI settings of tools/env.sh: Open MPI refuses to run as root without them,
-# 3 ranks on 2 cores need oversubscription, and the rest keep it to loopback.
 set(VIBROBED_RELIABILITY_ENV
     "VIBROBED=$<TARGET_FILE:vibrobed>"
     "VIBROBED_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    OMPI_ALLOW_RUN_AS_ROOT=1
-    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-    OMPI_MCA_rmaps_base_oversubscribe=1
-    OMPI_MCA_btl=self,vader,tcp
-    OMPI_MCA_btl_tcp_if_include=lo
-    OMPI_MCA_oob_tcp_if_include=lo
-    OMPI_MCA_pml=ob1)
+    ${VIBROBED_MPI_TEST_ENV})  # tests/CMakeLists.txt
 
 # Default suite: the bad-input corpus through the CLI, damaged/foreign/newer
 # archives, full disk and unwritable directories, and a short chaos (3 kills).
