@@ -23,29 +23,9 @@ sys.modules.setdefault("vibrobed_app_tests", sys.modules[__name__])
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
 
 from vibrobed_testlib import *  # noqa: E402,F401,F403 (the test modules import them from here)
-from vibrobed_testlib import SCENE, TIMEOUT, kill_stray_jobs, status_json  # noqa: E402
+from vibrobed_testlib import TIMEOUT, kill_stray_jobs, status_json, write_grid_campaign  # noqa: E402
 
 CASES = 8  # 2 x 2 grid points x 2 replicas
-
-
-def campaign_text(name="tiny", extra=""):
-    """The tiny campaign of these tests: 8 cases of well under a second each."""
-    return f"""[campaign]
-name = "{name}"
-scene = "{SCENE}"
-replicas = 2
-seed = 20260101
-
-[set]
-"run.periods" = 4.0
-"run.transient_periods" = 1
-"init.drag_time" = 10.0
-"init.free_settle_time" = 5.0
-
-[axes]
-"drive.gamma" = [5.0, 7.0]
-"tube.dc" = [30.0, 18.0]
-{extra}"""
 
 
 FAILING_OVERRIDE = """
@@ -58,9 +38,8 @@ FAILING_CASES = [6, 7]
 
 
 def write_campaign(directory, name="tiny", extra=""):
-    path = Path(directory) / f"{name}.toml"
-    path.write_text(campaign_text(name, extra))
-    return path
+    """The tiny campaign of these tests: 8 cases of well under a second each."""
+    return write_grid_campaign(directory, name, replicas=2, extra=extra)
 
 
 @pytest.fixture(autouse=True)

@@ -66,6 +66,36 @@ def _binary():
 VIBROBED = _binary()
 
 
+# ---------------------------------------------------------------- campaigns
+
+def grid_campaign_text(name, replicas, output=None, extra=""):
+    """The test suites' campaign: Γ {5, 7} × Dc {30, 18} × `replicas`, 4 periods of
+    the paper scene with a short settle (cases of about a second); `extra` is appended."""
+    out = f'output = "{output}"\n' if output else ""
+    return f"""[campaign]
+name = "{name}"
+scene = "{SCENE}"
+replicas = {replicas}
+seed = 20260101
+{out}
+[set]
+"run.periods" = 4.0
+"run.transient_periods" = 1
+"init.drag_time" = 10.0
+"init.free_settle_time" = 5.0
+
+[axes]
+"drive.gamma" = [5.0, 7.0]
+"tube.dc" = [30.0, 18.0]
+{extra}"""
+
+
+def write_grid_campaign(directory, name, replicas, output=None, extra=""):
+    path = Path(directory) / f"{name}.toml"
+    path.write_text(grid_campaign_text(name, replicas, output, extra))
+    return path
+
+
 # ---------------------------------------------------------------- processes
 
 class Result:
