@@ -118,7 +118,8 @@ inline void AddTop2(double& first, double& second, double v) {
 // shift (cx, cz) (mobile pairs), relative to the vessel's displacement dv (its
 // walls), and, with kLab, since the lab-fixed walls' build in the lab frame;
 // also the summed displacement (for the next shift). Fed two particles at a
-// time while it can, then one at a time.
+// time (AddPair); Pairs() reduces the lanes, and a last odd particle is added
+// to that result (AddOne).
 template <bool kLab>
 class DisplacementScan {
  public:
@@ -138,41 +139,33 @@ class DisplacementScan {
       lab_ = Max(lab_, lx * lx + lz * lz);
     }
   }
-  // After the last AddPair.
-  void AddOne(std::size_t i, double x, double z) {
-    if (!finished_) Finish();
+  DisplacementMaxima Pairs() const {
+    DisplacementMaxima d;
+    mob_.Finish(d.mobile2, d.mobile2_second);
+    d.vessel2 = std::max(ves_[0], ves_[1]);
+    d.lab2 = std::max(lab_[0], lab_[1]);
+    d.sum_x = sx_[0] + sx_[1];
+    d.sum_z = sz_[0] + sz_[1];
+    return d;
+  }
+  void AddOne(DisplacementMaxima& d, std::size_t i, double x, double z) const {
     const double dx = x - xb_[i], dz = z - zb_[i];
     const double ux = dx - cx_, uz = dz - cz_, wz = dz - dv_;
-    AddTop2(d_.mobile2, d_.mobile2_second, ux * ux + uz * uz);
-    d_.vessel2 = std::max(d_.vessel2, dx * dx + wz * wz);
-    d_.sum_x += dx;
-    d_.sum_z += dz;
+    AddTop2(d.mobile2, d.mobile2_second, ux * ux + uz * uz);
+    d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
+    d.sum_x += dx;
+    d.sum_z += dz;
     if constexpr (kLab) {
       const double lx = x - xl_[i], lz = z - zl_[i];
-      d_.lab2 = std::max(d_.lab2, lx * lx + lz * lz);
+      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
     }
-  }
-  DisplacementMaxima Result() {
-    if (!finished_) Finish();
-    return d_;
   }
 
  private:
-  void Finish() {
-    mob_.Finish(d_.mobile2, d_.mobile2_second);
-    d_.vessel2 = std::max(ves_[0], ves_[1]);
-    d_.lab2 = std::max(lab_[0], lab_[1]);
-    d_.sum_x = sx_[0] + sx_[1];
-    d_.sum_z = sz_[0] + sz_[1];
-    finished_ = true;
-  }
-
   const double *xb_, *zb_, *xl_, *zl_;
   double cx_, cz_, dv_;
   Top2 mob_;
   V2 ves_ = {0.0, 0.0}, lab_ = {0.0, 0.0}, sx_ = {0.0, 0.0}, sz_ = {0.0, 0.0};
-  DisplacementMaxima d_;
-  bool finished_ = false;
 };
 
 template <bool kLab>
@@ -183,8 +176,9 @@ DisplacementMaxima MaxDisplacements(std::size_t n, const double* __restrict x, c
   DisplacementScan<kLab> scan(xb, zb, xl, zl, cx, cz, dv);
   std::size_t i = 0;
   for (; i + 2 <= n; i += 2) scan.AddPair(i, Load(x + i), Load(z + i));
-  for (; i < n; ++i) scan.AddOne(i, x[i], z[i]);
-  return scan.Result();
+  DisplacementMaxima d = scan.Pairs();
+  if (i < n) scan.AddOne(d, i, x[i], z[i]);
+  return d;
 }
 
 // KickDrift fused with MaxDisplacements: the displacement check of the step
@@ -209,11 +203,12 @@ DisplacementMaxima KickDriftCheck(std::size_t n, double dt, double h, double* __
     Store(vsz + i, uz + az);
     scan.AddPair(i, px, pz);
   }
-  for (; i < n; ++i) {
+  DisplacementMaxima d = scan.Pairs();
+  if (i < n) {
     KickDriftAt(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
-    scan.AddOne(i, x[i], z[i]);
+    scan.AddOne(d, i, x[i], z[i]);
   }
-  return scan.Result();
+  return d;
 }
 }  // namespace
 
