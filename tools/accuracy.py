@@ -96,6 +96,14 @@ def write_csv(path: str, rows: list[dict], fields: list[str] | None = None) -> N
     log(f"wrote {os.path.relpath(path, ROOT)} ({len(rows)} rows)")
 
 
+def save_png(fig, directory: str, name: str) -> None:
+    import matplotlib.pyplot as plt
+    path = os.path.join(directory, name)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    log(f"wrote {os.path.relpath(path, ROOT)}")
+
+
 def read_csv(path: str) -> list[dict]:
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -504,10 +512,7 @@ def stage_plot(args) -> None:
                  "x: CPU seconds per period of the paper case at that dt (this machine, no energy accounting)",
                  fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.965))
-    path = os.path.join(args.out, "work_precision.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    log(f"wrote {os.path.relpath(path, ROOT)}")
+    save_png(fig, args.out, "work_precision.png")
 
     # Observables with CIs vs dt.
     obs_path = os.path.join(args.out, "observables.csv")
@@ -534,10 +539,7 @@ def stage_plot(args) -> None:
         n = obs[0]["replicas"]
         fig.suptitle(f"Γ 5, ω 3, Dc 30: {n} replicas × {OBS_PERIODS} periods per point", fontsize=11)
         fig.tight_layout()
-        path = os.path.join(args.out, "observables.png")
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        log(f"wrote {os.path.relpath(path, ROOT)}")
+        save_png(fig, args.out, "observables.png")
 
     skin_path = os.path.join(args.out, "skin.csv")
     if os.path.exists(skin_path):
@@ -554,10 +556,7 @@ def stage_plot(args) -> None:
         ax.set_title("Cost and list rebuilds vs skin (G5 ω3 Dc30, dt 1e-3)", fontsize=10)
         ax.grid(True, alpha=0.25)
         fig.tight_layout()
-        path = os.path.join(args.out, "skin.png")
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        log(f"wrote {os.path.relpath(path, ROOT)}")
+        save_png(fig, args.out, "skin.png")
 
     rep_path = os.path.join(args.out, "replicas.csv")
     if os.path.exists(rep_path):
@@ -581,10 +580,7 @@ def stage_plot(args) -> None:
         ax.grid(True, which="both", alpha=0.25)
         ax.legend(fontsize=8)
         fig.tight_layout()
-        path = os.path.join(args.out, "replicas.png")
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        log(f"wrote {os.path.relpath(path, ROOT)}")
+        save_png(fig, args.out, "replicas.png")
 
 
 def main() -> None:
