@@ -73,6 +73,19 @@ slurm_test_finish() {
     exit $?
 }
 
+# start_harness: start the instance in DIR (a failed start ends the script) and
+# export its SLURM_CONF and PATH for the commands that follow.
+start_harness() {
+    local t=$SECONDS
+    if "$HARNESS" start "$DIR"; then
+        pass "harness start ($((SECONDS - t)) s)"
+    else
+        fail "harness start"
+        exit 1
+    fi
+    eval "$("$HARNESS" env "$DIR")"
+}
+
 job_state() { squeue -h -j "$1" -o '%T' 2>/dev/null || true; }
 
 # wait_gone JOB SECONDS: wait until the job has left the queue (or is finished).

@@ -158,14 +158,7 @@ unset VIBROBED_CHAIN VIBROBED_LAUNCHER VIBROBED_RANKS VIBROBED_GRACE VIBROBED_SI
 
 # ------------------------------------------------------------------ start ---
 echo "== start Slurm (instance in $DIR)"
-t=$SECONDS
-if "$HARNESS" start "$DIR"; then
-    pass "harness start ($((SECONDS - t)) s)"
-else
-    fail "harness start"
-    exit 1
-fi
-eval "$("$HARNESS" env "$DIR")"
+start_harness
 cd "$OUT"
 
 # ------------------------------------------------------- 1. tiny campaign ---

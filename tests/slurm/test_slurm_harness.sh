@@ -15,14 +15,7 @@ slurm_test_init vbslurm-test   # WORK; DIR: the harness instance; OUT: what the 
 
 # ------------------------------------------------------------------ start ---
 echo "== start (instance in $DIR)"
-t=$SECONDS
-if "$HARNESS" start "$DIR"; then
-    pass "harness start ($((SECONDS - t)) s)"
-else
-    fail "harness start"
-    exit 1
-fi
-eval "$("$HARNESS" env "$DIR")"
+start_harness
 if [[ ${SLURM_CONF:-} == "$DIR/slurm.conf" && -f $SLURM_CONF ]]; then
     pass "env prints SLURM_CONF"
 else
