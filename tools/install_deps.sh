@@ -9,7 +9,10 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev
   openmpi-bin libopenmpi-dev libboost-mpi-dev libboost-serialization-dev
   libhdf5-openmpi-dev hdf5-tools
+  libspdlog-dev nlohmann-json3-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-pytest
+  python3-pandas python3-xarray python3-setuptools python3-pip
+  clang-tidy help2man
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)
