@@ -1,5 +1,6 @@
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 file(GLOB VIBROBED_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vibrobed ${VIBROBED_APP_SOURCES})
 target_include_directories(vibrobed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vibrobed PRIVATE vibrobed_campaign CLI11::CLI11 fmt::fmt)
+target_link_libraries(vibrobed PRIVATE vibrobed_campaign CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,73 +1,88 @@
 #include "json_summary.hpp"
 
-#include <fmt/format.h>
-
 #include <cmath>
+#include <nlohmann/json.hpp>
 
+#include "vibrobed/core/measure/stationarity.hpp"
 #include "vibrobed/core/state_hash.hpp"
 
 namespace vibrobed::app {
+namespace {
 
-std::string JsonNumber(double value) {
-  if (!std::isfinite(value)) return "null";
-  return fmt::format("{}", value);
+// NaN and infinities have no JSON spelling: null.
+nlohmann::ordered_json Number(double value) {
+  if (!std::isfinite(value)) return nullptr;
+  return value;
 }
 
+nlohmann::ordered_json FlagNames(std::uint32_t flags) {
+  nlohmann::ordered_json names = nlohmann::ordered_json::array();
+  if (flags & kDrift) names.push_back("drift");
+  if (flags & kLateTransient) names.push_back("late_transient");
+  if (flags & kFewSamples) names.push_back("few_samples");
+  return names;
+}
+
+}  // namespace
+
+std::string JsonNumber(double value) { return Number(value).dump(); }
+
 std::string JsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
+  return nlohmann::ordered_json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r) {
+  using J = nlohmann::ordered_json;
   const CaseMonitors& m = r.monitors;
-  std::string overlap;
+  J overlap = J::object();
   static const char* kNames[] = {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"};
-  for (int k = 0; k < kPairClassCount; ++k) {
-    overlap += fmt::format("{}\"{}\":{}", k ? "," : "", kNames[k], JsonNumber(m.max_overlap[k]));
-  }
-  std::string profile;
-  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) {
-    profile += fmt::format("{}\"{}\":{}", k ? "," : "", kPhaseNames[k], JsonNumber(r.profile.seconds[k]));
-  }
-  return fmt::format(
-      "{{\"scene\":{},\"status\":\"{}\",\"reason\":{},\"fail_step\":{},\"steps\":{},\"settle_steps\":{},"
-      "\"dt\":{},\"wall_s\":{},\"timed_wall_s\":{},\"sub_particle_steps_per_s\":{},\"sub_particles\":{},"
-      "\"seed\":{},\"state_hash\":\"{}\",\"final_kinetic_energy\":{},"
-      "\"delta_z_mean\":{},\"delta_z_sem\":{},\"initial_delta_z\":{},\"z_outside_mean\":{},"
-      "\"I\":{},\"I_per_period\":{},\"window_periods\":{},"
-      "\"monitors\":{{\"max_overlap\":{{{}}},\"max_spring_strain\":{},\"containment_activations\":{},"
-      "\"max_grains_outside\":{},\"max_tunnelling\":{},\"mean_tunnelling\":{},\"max_below_bottom\":{},"
-      "\"max_folded_grains\":{},\"energy_residual\":{},\"neighbour_builds\":{}}},\"profile_s\":{{{}}}}}",
-      JsonString(scene.name), StatusName(r.status), JsonString(r.reason), r.fail_step, r.steps, r.settle_steps,
-      JsonNumber(r.dt), JsonNumber(r.wall_s), JsonNumber(r.timed_wall_s), JsonNumber(r.sub_particle_steps_per_s),
-      scene.grains.count * (scene.grains.shape == GrainShape::kPoeschel ? 5 : 1), r.seed, HashToHex(r.state_hash),
-      JsonNumber(r.final_kinetic_energy), JsonNumber(r.delta_z_mean), JsonNumber(r.delta_z_sem),
-      JsonNumber(r.initial_delta_z), JsonNumber(r.z_outside_mean), JsonNumber(r.I), JsonNumber(r.I_per_period),
-      r.window_periods, overlap, JsonNumber(m.max_spring_strain), m.containment_activations, m.max_grains_outside,
-      m.max_tunnelling, JsonNumber(m.mean_tunnelling), m.max_below_bottom, m.max_folded_grains,
-      JsonNumber(m.energy_residual), m.neighbour_builds, profile);
+  for (int k = 0; k < kPairClassCount; ++k) overlap[kNames[k]] = Number(m.max_overlap[k]);
+  J profile = J::object();
+  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) profile[kPhaseNames[k]] = Number(r.profile.seconds[k]);
+  J j;
+  j["scene"] = scene.name;
+  j["status"] = StatusName(r.status);
+  j["reason"] = r.reason;
+  j["fail_step"] = r.fail_step;
+  j["steps"] = r.steps;
+  j["settle_steps"] = r.settle_steps;
+  j["dt"] = Number(r.dt);
+  j["wall_s"] = Number(r.wall_s);
+  j["timed_wall_s"] = Number(r.timed_wall_s);
+  j["sub_particle_steps_per_s"] = Number(r.sub_particle_steps_per_s);
+  j["sub_particles"] = scene.grains.count * (scene.grains.shape == GrainShape::kPoeschel ? 5 : 1);
+  j["seed"] = r.seed;
+  j["state_hash"] = HashToHex(r.state_hash);
+  j["final_kinetic_energy"] = Number(r.final_kinetic_energy);
+  j["delta_z_mean"] = Number(r.delta_z_mean);
+  j["delta_z_sem"] = Number(r.delta_z_sem);
+  j["delta_z_inefficiency"] = Number(r.delta_z_inefficiency);
+  j["delta_z_drift_z"] = Number(r.delta_z_drift_z);
+  j["delta_z_transient"] = r.delta_z_transient;
+  j["initial_delta_z"] = Number(r.initial_delta_z);
+  j["z_outside_mean"] = Number(r.z_outside_mean);
+  j["I"] = Number(r.I);
+  j["I_per_period"] = Number(r.I_per_period);
+  j["I_period_sem"] = Number(r.I_period_sem);
+  j["I_period_inefficiency"] = Number(r.I_period_inefficiency);
+  j["I_period_drift_z"] = Number(r.I_period_drift_z);
+  j["I_period_transient"] = r.I_period_transient;
+  j["window_periods"] = r.window_periods;
+  j["stationarity"] = {{"delta_z", FlagNames(r.stationarity_flags & 0xffu)},
+                       {"I_period", FlagNames(r.stationarity_flags >> kIFlagShift)},
+                       {"stationary", r.stationarity_flags == 0}};
+  j["monitors"] = {{"max_overlap", overlap},
+                   {"max_spring_strain", Number(m.max_spring_strain)},
+                   {"containment_activations", m.containment_activations},
+                   {"max_grains_outside", m.max_grains_outside},
+                   {"max_tunnelling", m.max_tunnelling},
+                   {"mean_tunnelling", Number(m.mean_tunnelling)},
+                   {"max_below_bottom", m.max_below_bottom},
+                   {"max_folded_grains", m.max_folded_grains},
+                   {"energy_residual", Number(m.energy_residual)},
+                   {"neighbour_builds", m.neighbour_builds}};
+  j["profile_s"] = profile;
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace vibrobed::app

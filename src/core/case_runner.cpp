@@ -8,6 +8,7 @@
 
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
+#include "vibrobed/core/measure/stationarity.hpp"
 #include "vibrobed/core/measure/statistics.hpp"
 #include "vibrobed/core/measure/surface_level.hpp"
 #include "vibrobed/core/scene_checks.hpp"
@@ -18,9 +19,6 @@ namespace vibrobed {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-// Strobe samples per block for the standard error: the bed moves with period
-// 2T at Gamma 5-7, so blocks span an even number of periods.
-constexpr int kDeltaZBlock = 4;
 // The energy budget may drift by this fraction of the energy turned over before the case fails.
 constexpr double kEnergyBlowUp = 0.5;
 
@@ -216,6 +214,12 @@ class CaseRun {
     result_.I = flow.I();
     result_.I_per_period = result_.window_periods > 0 ? result_.I / result_.window_periods : result_.I;
     result_.I_period = flow.I_per_period();
+    const StationarityReport i = AssessStationarity(result_.I_period, 0);
+    result_.I_period_sem = i.window.sem;
+    result_.I_period_inefficiency = i.window.inefficiency;
+    result_.I_period_drift_z = i.drift_z;
+    result_.I_period_transient = i.detected_transient;
+    result_.stationarity_flags |= i.flags << kIFlagShift;
     result_.gross_period = flow.gross_per_period();
     result_.flow_nx = flow.nx();
     result_.flow_nz = flow.nz();
@@ -231,13 +235,17 @@ class CaseRun {
       const long transient = std::min<long>(scene_.run.transient_periods, periods);
       long first = transient;
       if ((periods - first) % 2 != 0) ++first;  // an even number of periods: the bed moves with 2T
-      std::vector<double> window(result_.delta_z.begin() + first, result_.delta_z.end());
       std::vector<double> outside(result_.z_outside.begin() + first, result_.z_outside.end());
-      const MeanSem dz = BlockMean(window, kDeltaZBlock);
-      result_.delta_z_mean = dz.mean;
-      result_.delta_z_sem = dz.sem;
-      result_.delta_z_samples = dz.n;
-      result_.z_outside_mean = BlockMean(outside, kDeltaZBlock).mean;
+      const StationarityReport dz = AssessStationarity(result_.delta_z, static_cast<int>(first));
+      result_.delta_z_mean = dz.window.mean;
+      result_.delta_z_sem = dz.window.sem;
+      result_.delta_z_samples = dz.window.n;
+      result_.delta_z_inefficiency = dz.window.inefficiency;
+      result_.delta_z_drift_z = dz.drift_z;
+      // Strobe k (0-based) is taken at the end of period k + 1.
+      result_.delta_z_transient = dz.detected_transient + 1;
+      result_.stationarity_flags |= dz.flags;
+      result_.z_outside_mean = CorrelatedStats(outside).mean;
     }
     const ForceMonitors& fm = world_.monitors();
     result_.monitors.max_overlap = fm.max_overlap;

@@ -15,6 +15,9 @@ namespace vibrobed {
 
 enum class CaseStatus : int { kPending = 0, kRunning = 1, kDone = 2, kFailed = 3 };
 
+// CaseResult::stationarity_flags: delta z in the low bits, the per-period I from here.
+inline constexpr int kIFlagShift = 8;
+
 struct Snapshot {
   double time = 0.0;
   double vessel_z = 0.0;
@@ -54,8 +57,11 @@ struct CaseResult {
   double initial_delta_z = std::numeric_limits<double>::quiet_NaN();
   double initial_z_outside = std::numeric_limits<double>::quiet_NaN();
   double delta_z_mean = std::numeric_limits<double>::quiet_NaN();
-  double delta_z_sem = std::numeric_limits<double>::quiet_NaN();
+  double delta_z_sem = std::numeric_limits<double>::quiet_NaN();  // correlation-aware (stationarity.hpp)
   int delta_z_samples = 0;
+  double delta_z_inefficiency = std::numeric_limits<double>::quiet_NaN();  // g: strobes per independent sample
+  double delta_z_drift_z = std::numeric_limits<double>::quiet_NaN();       // halves of the window compared
+  int delta_z_transient = 0;  // detected end of the transient, in periods from t = 0
   double z_outside_mean = std::numeric_limits<double>::quiet_NaN();
 
   // Flow (measurement window).
@@ -64,6 +70,13 @@ struct CaseResult {
   double I_per_period = std::numeric_limits<double>::quiet_NaN();  // I / window periods
   std::vector<double> I_period;                                    // Sum |net flux| within each window period
   std::vector<double> gross_period;                                // all face crossings within each window period
+  // Stationarity of the per-period I over the window (transient counted from the window's start).
+  double I_period_sem = std::numeric_limits<double>::quiet_NaN();
+  double I_period_inefficiency = std::numeric_limits<double>::quiet_NaN();
+  double I_period_drift_z = std::numeric_limits<double>::quiet_NaN();
+  int I_period_transient = 0;
+  // StationarityFlag bits of delta z, and of the per-period I shifted by kIFlagShift.
+  std::uint32_t stationarity_flags = 0;
   int flow_nx = 0, flow_nz = 0;
   double flow_cell = 0.0;
   std::vector<double> flow_jx, flow_jz, displacement_x, displacement_z;
