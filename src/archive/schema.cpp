@@ -7,10 +7,10 @@ const std::vector<Column>& Columns() {
   using S = ColumnShape;
   static const std::vector<Column> columns = {
       // Plan: known at creation.
-      {"cases/case_id", T::kI64, S::kCases, "1", "stable case id: grid_index * replicas + replica"},
+      {"cases/case_id", T::kI64, S::kCases, "1", "case id: its row; stable once written"},
       {"cases/grid_index", T::kI64, S::kCases, "1", "row of /grid/params this case belongs to"},
       {"cases/replica", T::kI32, S::kCases, "1", "seed replica index within the grid point"},
-      {"cases/seed", T::kU64, S::kCases, "1", "initial-state seed, from (campaign seed, case id) only"},
+      {"cases/seed", T::kU64, S::kCases, "1", "initial-state seed, from (campaign seed, canonical parameter values, replica) only"},
       {"cases/params", T::kF64, S::kCaseAxes, "scene units",
        "swept axis values (index into the axis list for non-numbers); axis keys in attribute 'axes'"},
       {"cases/gamma", T::kF64, S::kCases, "1", "drive Gamma = a omega^2 / g of the case's scene"},

@@ -1,10 +1,25 @@
 #include "vibrobed/campaign/case_table.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <string>
 
 #include "vibrobed/core/random.hpp"
 
 namespace vibrobed::campaign {
+
+std::string CanonicalParams(const scene::CampaignDef& campaign, const std::vector<int>& value_index) {
+  std::vector<std::string> lines;
+  for (std::size_t a = 0; a < campaign.axes.size(); ++a) {
+    const scene::AxisValue& v = campaign.axes[a].values[static_cast<std::size_t>(value_index[a])];
+    lines.push_back(campaign.axes[a].key + "=" + (v.is_number ? fmt::format("{}", v.number) : v.toml_text));
+  }
+  std::sort(lines.begin(), lines.end());
+  std::string text;
+  for (const std::string& line : lines) text += line + "\n";
+  return text;
+}
 
 CaseTable ExpandCases(const scene::CampaignDef& campaign) {
   CaseTable table;
@@ -22,12 +37,13 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign) {
     std::vector<double> params;
     for (std::size_t a = 0; a < campaign.axes.size(); ++a) params.push_back(campaign.axes[a].values[index[a]].number);
     table.grid_params.push_back(params);
-    for (int r = 0; r < campaign.replicas; ++r) {
+    const std::string identity = CanonicalParams(campaign, index);
+    for (int r = 0; r < campaign.RowsPerGridPoint(); ++r) {
       PlannedCase c;
-      c.case_id = g * campaign.replicas + r;
+      c.case_id = g * campaign.RowsPerGridPoint() + r;
       c.grid_index = g;
       c.replica = r;
-      c.seed = CaseSeed(campaign.seed, static_cast<std::uint64_t>(c.case_id));
+      c.seed = CaseSeed(campaign.seed, identity, r);
       c.value_index = index;
       table.cases.push_back(c);
     }

@@ -218,6 +218,7 @@ class CaseRun {
     result_.I_period_sem = i.window.sem;
     result_.I_period_inefficiency = i.window.inefficiency;
     result_.I_period_drift_z = i.drift_z;
+    result_.I_period_halves_diff = i.halves_difference;
     result_.I_period_transient = i.detected_transient;
     result_.stationarity_flags |= i.flags << kIFlagShift;
     result_.gross_period = flow.gross_per_period();
@@ -242,6 +243,7 @@ class CaseRun {
       result_.delta_z_samples = dz.window.n;
       result_.delta_z_inefficiency = dz.window.inefficiency;
       result_.delta_z_drift_z = dz.drift_z;
+      result_.delta_z_halves_diff = dz.halves_difference;
       // Strobe k (0-based) is taken at the end of period k + 1.
       result_.delta_z_transient = dz.detected_transient + 1;
       result_.stationarity_flags |= dz.flags;

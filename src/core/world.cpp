@@ -283,13 +283,13 @@ void World::BuildWalls() {
     add(0.0, k * v.spacing, kExtensionBody);
     add(v.width, k * v.spacing, kExtensionBody);
   }
-  if (scene_.tube.enabled) {
+  if (scene_.tube.enabled && scene_.tube.columns) {  // columns = false: the no-tube control
     const int count = static_cast<int>(std::lround(scene_.tube.hc / v.spacing));
     for (double side_x : {v.width / 2 - scene_.tube.dc / 2, v.width / 2 + scene_.tube.dc / 2}) {
       for (int k = 0; k <= count; ++k) add(side_x, scene_.tube.hs + k * v.spacing, kTubeBody);
     }
   }
-  body_active_ = {true, false, scene_.tube.enabled};
+  body_active_ = {true, false, scene_.tube.enabled && scene_.tube.columns};
   vessel_wall_discs_ = true;
 }
 

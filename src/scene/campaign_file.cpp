@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -15,7 +16,9 @@ namespace vibrobed::scene {
 namespace {
 
 constexpr int kMaxReplicas = 1000000;
-const std::vector<std::string> kSections = {"campaign", "set", "axes", "override"};
+const std::vector<std::string> kSections = {"campaign", "set", "axes", "override", "adaptive"};
+const std::vector<std::string> kAdaptiveKeys = {"target_sem_delta_z", "target_sem_I", "min_replicas",
+                                                "max_replicas", "batch",        "max_failures"};
 const std::vector<std::string> kCampaignKeys = {"name", "scene",  "replicas",
                                                 "seed", "output", "case_wall_time_limit_s"};
 const std::vector<std::string> kOverrideKeys = {"where", "set"};
@@ -109,6 +112,7 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
                                                             : (c.file.parent_path() / scene).lexically_normal();
   if (const toml::node* n = table.get("replicas")) {
     c.replicas = static_cast<int>(IntegerAtLeast(*n, "replicas", 1, kMaxReplicas, report));
+    c.replicas_given = true;
   }
   if (const toml::node* n = table.get("seed")) {
     c.seed =
@@ -121,6 +125,60 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
       report.Fail(detail::LineOf(*n), "campaign.case_wall_time_limit_s", "expected a number >= 0 (0: no limit)");
     }
     c.case_wall_time_limit_s = *v;
+  }
+}
+
+void ParseAdaptive(const toml::table& table, CampaignDef& c, const Reporter& report) {
+  AdaptiveDef& a = c.adaptive;
+  a.enabled = true;
+  a.line = detail::LineOf(table);
+  for (const auto& [key, node] : detail::InFileOrder(table)) {
+    const std::string dotted = fmt::format("adaptive.{}", key->str());
+    if (std::find(kAdaptiveKeys.begin(), kAdaptiveKeys.end(), key->str()) == kAdaptiveKeys.end()) {
+      report.Fail(detail::LineOf(*key), dotted, UnknownName("key", key->str(), kAdaptiveKeys));
+    }
+  }
+  auto number = [&](std::string_view key, bool required) -> double {
+    const toml::node* n = table.get(key);
+    const std::string dotted = fmt::format("adaptive.{}", key);
+    if (n == nullptr) {
+      if (required) report.Fail(a.line, dotted, "missing (required in [adaptive])");
+      return 0.0;
+    }
+    const std::optional<double> v = n->is_number() ? n->value<double>() : std::nullopt;
+    if (!v || !std::isfinite(*v) || !(*v > 0.0)) {
+      report.Fail(detail::LineOf(*n), dotted, fmt::format("expected a finite number > 0, got {}", detail::TomlText(*n)));
+    }
+    return *v;
+  };
+  auto integer = [&](std::string_view key, int fallback, int lo) -> int {
+    const toml::node* n = table.get(key);
+    if (n == nullptr) return fallback;
+    const auto* i = n->as_integer();
+    const std::string dotted = fmt::format("adaptive.{}", key);
+    if (i == nullptr) {
+      report.Fail(detail::LineOf(*n), dotted, fmt::format("expected an integer, got {}", detail::TypeName(*n)));
+    }
+    if (i->get() < lo || i->get() > kMaxReplicas) {
+      report.Fail(detail::LineOf(*n), dotted, fmt::format("must be in [{}, {}], got {}", lo, kMaxReplicas, i->get()));
+    }
+    return static_cast<int>(i->get());
+  };
+  a.target_sem_delta_z = number("target_sem_delta_z", true);
+  a.target_sem_I = number("target_sem_I", false);
+  a.min_replicas = integer("min_replicas", a.min_replicas, 2);
+  a.max_replicas = integer("max_replicas", std::max(a.max_replicas, a.min_replicas), 2);
+  if (a.max_replicas < a.min_replicas) {
+    const toml::node* n = table.get("max_replicas");
+    report.Fail(detail::LineOf(*n), "adaptive.max_replicas",
+                fmt::format("must be >= adaptive.min_replicas ({}), got {}", a.min_replicas, a.max_replicas));
+  }
+  a.batch = integer("batch", a.batch, 1);
+  a.max_failures = integer("max_failures", std::max(2, a.max_replicas / 4), 1);
+  if (c.replicas_given) {
+    report.Fail(a.line, "campaign.replicas",
+                "an adaptive campaign sets its replicas in [adaptive] (min_replicas, max_replicas): remove "
+                "campaign.replicas");
   }
 }
 
@@ -279,14 +337,18 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
       std::string reason = fmt::format("unknown section [{}]", key->str());
       if (auto near = detail::Nearest(key->str(), kSections)) reason += fmt::format(", did you mean [{}]?", *near);
       report.Fail(detail::LineOf(*key), std::string(key->str()),
-                  reason + " (sections: [campaign], [set], [axes], [[override]])");
+                  reason + " (sections: [campaign], [set], [axes], [[override]], [adaptive])");
     }
   }
   const toml::table* campaign = SectionTable(root, "campaign", report);
   if (campaign == nullptr) report.Fail(0, "campaign", "missing [campaign] section");
   ParseCampaignSection(*campaign, detail::LineOf(*campaign), c, report);
 
-  std::optional<std::string> scene_text = given_scene_text ? given_scene_text : detail::ReadWholeFile(c.scene_file);
+  std::optional<std::string> scene_text = given_scene_text;
+  std::error_code exists_error;
+  if (!scene_text && std::filesystem::is_regular_file(c.scene_file, exists_error)) {
+    scene_text = detail::ReadSceneText(c.scene_file);  // its base chain flattened: the archive replays it alone
+  }
   if (!scene_text) {
     report.Fail(detail::LineOf(*campaign->get("scene")), "campaign.scene",
                 fmt::format("cannot open scene file '{}'{}", c.scene_file.string(),
@@ -301,6 +363,7 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
   (void)base.Build();  // gross errors of the base scene are caught here, once
   if (const toml::table* axes = SectionTable(root, "axes", report)) ParseAxes(*axes, base, c, report);
   if (const toml::node* overrides = root.get("override")) ParseOverrides(*overrides, base, c, report);
+  if (const toml::table* adaptive = SectionTable(root, "adaptive", report)) ParseAdaptive(*adaptive, c, report);
   return c;
 }
 

@@ -65,9 +65,7 @@ SceneDocument& SceneDocument::operator=(SceneDocument&&) noexcept = default;
 SceneDocument::~SceneDocument() = default;
 
 SceneDocument SceneDocument::FromFile(const std::filesystem::path& file) {
-  std::optional<std::string> text = detail::ReadWholeFile(file);
-  if (!text) throw InputError(file.string(), 0, "", "cannot open scene file");
-  return FromText(*text, file.string());
+  return FromText(detail::ReadSceneText(file), file.string());
 }
 
 SceneDocument SceneDocument::FromText(std::string_view text, std::string_view source_name) {

@@ -229,6 +229,7 @@ const auto kKeys = std::to_array<KeySpec>({
     {"tube", "dc", [](SceneDef& d, N n) { d.tube.dc = Positive(n); }},
     {"tube", "hs", [](SceneDef& d, N n) { d.tube.hs = NonNegative(n); }},
     {"tube", "hc", [](SceneDef& d, N n) { d.tube.hc = Positive(n); }},
+    {"tube", "columns", [](SceneDef& d, N n) { d.tube.columns = Bool(n); }},
 
     {"plate", "k", [](SceneDef& d, N n) { d.plate.k = NonNegative(n); }},
     {"containment", "k", [](SceneDef& d, N n) { d.containment.k = NonNegative(n); }},

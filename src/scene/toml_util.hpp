@@ -56,6 +56,10 @@ std::string JoinNames(std::span<const std::string> names);
 // Whole file, or nothing if it cannot be opened or is not a regular file.
 std::optional<std::string> ReadWholeFile(const std::filesystem::path& file);
 
+// A scene file's text with its `scene.base` chain resolved and flattened
+// (scene_base.cpp); the file unchanged when it has no base. Throws InputError.
+std::string ReadSceneText(const std::filesystem::path& file);
+
 // Parse TOML text, turning a syntax error into an InputError naming the file and line.
 toml::table ParseToml(std::string_view text, const std::string& source_name);
 

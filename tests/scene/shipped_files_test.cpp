@@ -46,17 +46,29 @@ TEST(ShippedScenes, Maeno1995IsThePapersCase) {
   EXPECT_TRUE(d.drive.enabled && d.plate.enabled && d.containment.enabled && d.gravity.enabled && d.internal_damping);
   EXPECT_TRUE(d.measure.delta_z && d.measure.flow && d.measure.monitors);
   EXPECT_FALSE(d.measure.energy);
-  EXPECT_EQ(d.run.periods, 40.0);
-  EXPECT_EQ(d.run.transient_periods, 5);
+  // The paper ran 40 periods from a settled bed; the shipped preparation and
+  // window are the ones the stationarity checks chose (docs/RESULTS.md).
+  EXPECT_EQ(d.run.periods, 80.0);
+  EXPECT_EQ(d.run.transient_periods, 20);
+  EXPECT_EQ(d.init.preshake_periods, 20);
+  EXPECT_EQ(d.init.preshake_gamma, 7.0);
+  EXPECT_EQ(d.init.preshake_omega, 3.0);
+  EXPECT_EQ(d.run.torn_strain, 0.9);
   EXPECT_EQ(d.run.dt, 1e-3);
   EXPECT_EQ(d.run.integrator, Integrator::kVerlet);
 }
 
-TEST(ShippedScenes, NoTubeIsTheSameWithoutTube) {
+// The control inherits everything from the paper scene (scene.base) and only
+// leaves the columns out, keeping the tube's geometry for the delta z window.
+TEST(ShippedScenes, NoTubeIsThePaperSceneWithoutColumns) {
   SceneDef with = LoadScene(ShippedScene("maeno1995.toml"), {});
   const SceneDef without = LoadScene(ShippedScene("maeno1995_notube.toml"), {});
-  EXPECT_FALSE(without.tube.enabled);
-  with.tube.enabled = false;
+  EXPECT_TRUE(without.tube.enabled);
+  EXPECT_FALSE(without.tube.columns);
+  EXPECT_TRUE(with.tube.columns);
+  EXPECT_EQ(without.run.torn_strain, with.run.torn_strain);
+  EXPECT_EQ(without.init.preshake_periods, with.init.preshake_periods);
+  with.tube.columns = false;
   with.name = without.name;
   ExpectSameDef(with, without);
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "vibrobed/core/scene_def.hpp"
@@ -11,10 +12,10 @@
 namespace vibrobed::campaign {
 
 struct PlannedCase {
-  std::int64_t case_id = 0;  // grid_index * replicas + replica
+  std::int64_t case_id = 0;  // row in the archive
   std::int64_t grid_index = 0;
   int replica = 0;
-  std::uint64_t seed = 0;        // CaseSeed(campaign seed, case_id)
+  std::uint64_t seed = 0;        // CaseSeed(campaign seed, CanonicalParams, replica)
   std::vector<int> value_index;  // per axis, index into Axis::values
 };
 
@@ -24,6 +25,10 @@ struct CaseTable {
 };
 
 CaseTable ExpandCases(const scene::CampaignDef& campaign);
+
+// The identity of a grid point: "key=value" per axis, sorted by key, one per
+// line; numbers in their shortest round-trip form (5 and 5.0 are one value).
+std::string CanonicalParams(const scene::CampaignDef& campaign, const std::vector<int>& value_index);
 
 // The case's scene: base scene, the campaign's [set], the axis values, the
 // matching [[override]]s and the case seed. Throws scene::InputError.

@@ -61,6 +61,7 @@ struct CaseResult {
   int delta_z_samples = 0;
   double delta_z_inefficiency = std::numeric_limits<double>::quiet_NaN();  // g: strobes per independent sample
   double delta_z_drift_z = std::numeric_limits<double>::quiet_NaN();       // halves of the window compared
+  double delta_z_halves_diff = std::numeric_limits<double>::quiet_NaN();   // second half's mean - the first's
   int delta_z_transient = 0;  // detected end of the transient, in periods from t = 0
   double z_outside_mean = std::numeric_limits<double>::quiet_NaN();
 
@@ -74,6 +75,7 @@ struct CaseResult {
   double I_period_sem = std::numeric_limits<double>::quiet_NaN();
   double I_period_inefficiency = std::numeric_limits<double>::quiet_NaN();
   double I_period_drift_z = std::numeric_limits<double>::quiet_NaN();
+  double I_period_halves_diff = std::numeric_limits<double>::quiet_NaN();
   int I_period_transient = 0;
   // StationarityFlag bits of delta z, and of the per-period I shifted by kIFlagShift.
   std::uint32_t stationarity_flags = 0;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <random>
+#include <string_view>
 
 namespace vibrobed {
 
@@ -27,10 +28,24 @@ constexpr std::uint64_t Mix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// A case's seed depends on the campaign seed and the case id only. 63 bits,
-// so that it is a valid TOML integer in a scene file.
-constexpr std::uint64_t CaseSeed(std::uint64_t campaign_seed, std::uint64_t case_id) {
-  return Mix64(Mix64(campaign_seed) ^ Mix64(case_id + 0x632be59bd9b4e019ULL)) >> 1;
+// FNV-1a, 64 bits: a stable hash of a text (case identities).
+constexpr std::uint64_t Fnv1a64(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// A case's seed depends on the campaign seed, the canonical text of its
+// parameter values (campaign::CanonicalParams) and its replica index, never on
+// its position in a table: adding replicas or axis values leaves every existing
+// case's seed unchanged. 63 bits, so that it is a valid TOML integer.
+constexpr std::uint64_t CaseSeed(std::uint64_t campaign_seed, std::string_view canonical_params, int replica) {
+  return Mix64(Mix64(campaign_seed) ^ Mix64(Fnv1a64(canonical_params)) ^
+               Mix64(static_cast<std::uint64_t>(replica) + 0x632be59bd9b4e019ULL)) >>
+         1;
 }
 
 }  // namespace vibrobed

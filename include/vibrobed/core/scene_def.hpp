@@ -71,6 +71,9 @@ struct TubeDef {
   double dc = 30.0;      // centre-line distance of the columns
   double hs = 45.0;      // height of the lowest tube sub-particle
   double hc = 105.0;     // column length (SPEC: 105, not the paper's 10.5)
+  // false: the columns are not simulated, but dc, hs and hc still say where
+  // delta z is measured. The no-tube control of a tube case.
+  bool columns = true;
 };
 
 // One-sided, undamped plate F_z = k' max(0, z_bottom - z) on sub-particle centres.

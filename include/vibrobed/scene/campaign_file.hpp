@@ -29,6 +29,20 @@ struct CaseOverride {
   int line = 0;
 };
 
+// Adaptive replicas ([adaptive]): every grid point starts with min_replicas;
+// after each round the master adds `batch` replicas to each point whose
+// replica sem is above its target, until max_replicas or max_failures.
+struct AdaptiveDef {
+  bool enabled = false;
+  double target_sem_delta_z = 0.0;  // > 0: target for the sem of delta z over replicas
+  double target_sem_I = 0.0;        // > 0: also a target for the sem of I; 0: none
+  int min_replicas = 8;
+  int max_replicas = 32;
+  int batch = 4;
+  int max_failures = -1;  // failed replicas per grid point that stop it; -1: max(2, max_replicas / 4)
+  int line = 0;           // of the [adaptive] table, for messages
+};
+
 struct CampaignDef {
   std::string name;
   std::filesystem::path file;        // the campaign file
@@ -39,9 +53,13 @@ struct CampaignDef {
   std::vector<Axis> axes;                                // grid = Cartesian product, first axis slowest
   std::vector<CaseOverride> overrides;
   int replicas = 1;                   // seed replicas per grid point, >= 1
+  bool replicas_given = false;        // campaign.replicas was written (not allowed with [adaptive])
   std::uint64_t seed = 1;             // campaign seed
   std::string output;                 // archive path, relative to the working directory
   double case_wall_time_limit_s = 0;  // 0: none
+  AdaptiveDef adaptive;               // enabled: rows per grid point are max_replicas
+  // Rows per grid point in the archive: replicas, or max_replicas when adaptive.
+  int RowsPerGridPoint() const { return adaptive.enabled ? adaptive.max_replicas : replicas; }
 };
 
 // Throws InputError naming file, line and key.

@@ -96,6 +96,7 @@ StationarityReport AssessStationarity(const std::vector<double>& series, int win
   if (first.effective_samples < kMinEffectiveSamples || second.effective_samples < kMinEffectiveSamples) {
     r.flags |= kFewSamples;
   }
+  r.halves_difference = second.mean - first.mean;
   const double spread = std::sqrt(first.sem * first.sem + second.sem * second.sem);
   if (std::isfinite(spread) && spread > 0.0) {
     r.drift_z = (second.mean - first.mean) / spread;

@@ -48,6 +48,7 @@ struct StationarityReport {
   SeriesStats window;        // over the measurement window
   int detected_transient = 0;  // samples of the whole series before equilibrium (Chodera 2016)
   double drift_z = std::numeric_limits<double>::quiet_NaN();  // halves of the window
+  double halves_difference = std::numeric_limits<double>::quiet_NaN();  // mean of the second half - the first
   std::uint32_t flags = kStationary;
 };
 
