@@ -1,7 +1,8 @@
 # The campaign layer: MPI scheduling, signals, case tables. Owns MPI.
 file(GLOB VIBROBED_CAMPAIGN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(vibrobed_campaign STATIC ${VIBROBED_CAMPAIGN_SOURCES})
-target_include_directories(vibrobed_campaign PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(vibrobed_campaign PUBLIC ${PROJECT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 execute_process(COMMAND git diff --quiet HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 RESULT_VARIABLE VIBROBED_GIT_DIRTY_RESULT ERROR_QUIET)
 if(VIBROBED_GIT_DIRTY_RESULT EQUAL 0)

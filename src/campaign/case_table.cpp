@@ -1,4 +1,4 @@
-#include "vibrobed/campaign/case_table.hpp"
+#include "case_table.hpp"
 
 #include <string>
 

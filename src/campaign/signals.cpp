@@ -1,4 +1,4 @@
-#include "vibrobed/campaign/signals.hpp"
+#include "signals.hpp"
 
 #include <csignal>
 

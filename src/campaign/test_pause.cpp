@@ -1,4 +1,4 @@
-#include "vibrobed/campaign/test_pause.hpp"
+#include "test_pause.hpp"
 
 #include <chrono>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "vibrobed/campaign/where_filter.hpp"
+#include "where_filter.hpp"
 
 #include <algorithm>
 #include <cctype>

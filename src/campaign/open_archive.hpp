@@ -1,0 +1,25 @@
+// Resume and rerun start from an existing archive: validated read-only on rank 0
+// before anything is locked or opened for writing, then opened on every rank and
+// its own campaign text re-planned; attempts a killed job left behind are repaired.
+#pragma once
+
+#include <boost/mpi/communicator.hpp>
+#include <optional>
+#include <string>
+
+#include "archive_lock.hpp"
+#include "campaign_plan.hpp"
+#include "vibrobed/archive/archive.hpp"
+
+namespace vibrobed::campaign {
+
+// Collective. False (the reason printed by rank 0) when the archive is missing,
+// foreign, corrupt, locked or does not match its own campaign text.
+bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx);
+
+// Attempts left "running" by a killed job, and "done" attempts whose case never
+// committed, become interrupted: every case then has at most one done attempt.
+void RepairAttempts(archive::Archive& archive);
+
+}  // namespace vibrobed::campaign
