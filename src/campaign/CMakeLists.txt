@@ -14,3 +14,7 @@ target_compile_definitions(vibrobed_campaign PRIVATE VIBROBED_GIT_COMMIT="${VIBR
                                                      VIBROBED_GIT_DIRTY=${VIBROBED_GIT_DIRTY})
 target_link_libraries(vibrobed_campaign PUBLIC vibrobed_archive vibrobed_scene vibrobed_core
                       Boost::mpi Boost::serialization MPI::MPI_CXX)
+# build_info.cpp asks HDF5 its version for the archive's provenance.
+target_include_directories(vibrobed_campaign PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(vibrobed_campaign PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(vibrobed_campaign PRIVATE ${HDF5_C_LIBRARIES})

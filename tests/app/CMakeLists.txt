@@ -5,6 +5,12 @@
 # initialises MPI (Archive::Create is collective, here over MPI_COMM_SELF).
 add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp)
 target_link_libraries(archive_tests PRIVATE vibrobed_campaign GTest::gtest)
+# The test reads and damages archives with raw HDF5 calls (to check the schema
+# and the corrupt-file errors independently of the archive code); HDF5 is
+# private to vibrobed_archive, so the test adds it itself.
+target_include_directories(archive_tests PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(archive_tests PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(archive_tests PRIVATE ${HDF5_C_LIBRARIES})
 # VIBROBED_MPI_TEST_ENV: tests/CMakeLists.txt.
 gtest_discover_tests(archive_tests
   DISCOVERY_TIMEOUT 60

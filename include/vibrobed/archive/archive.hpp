@@ -7,15 +7,20 @@
 #include <mpi.h>
 
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "vibrobed/archive/h5.hpp"
+#include "vibrobed/archive/archive_error.hpp"
 #include "vibrobed/core/case_result.hpp"
 
 namespace vibrobed::archive {
+
+namespace detail {
+// The open file, transfer property list and datasets (src/archive/archive_handles.hpp),
+// behind a pointer so that HDF5 stays out of this header.
+struct ArchiveHandles;
+}  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
 inline constexpr int kSchemaVersion = 1;
@@ -148,16 +153,13 @@ class Archive {
   void Close();
 
  private:
-  Archive() = default;
-  hid_t Dataset(const std::string& name) const;
+  Archive();
   void OpenAllDatasets();
   void ReadLayout();
 
   std::string path_;
   Layout layout_;
-  H5Handle file_;
-  H5Handle dxpl_;
-  std::map<std::string, H5Handle> datasets_;
+  std::unique_ptr<detail::ArchiveHandles> h5_;  // null only when moved from
   bool parallel_ = false;
 };
 

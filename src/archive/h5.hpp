@@ -1,19 +1,16 @@
 // Thin RAII over the HDF5 C API: handles that close themselves and calls that
-// throw ArchiveError with the failing operation named.
+// throw ArchiveError with the failing operation named. Private to the archive
+// library: no public header includes <hdf5.h>.
 #pragma once
 
 #include <hdf5.h>
 
-#include <stdexcept>
 #include <string>
 #include <utility>
 
-namespace vibrobed::archive {
+#include "vibrobed/archive/archive_error.hpp"
 
-class ArchiveError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace vibrobed::archive {
 
 class H5Handle {
  public:
