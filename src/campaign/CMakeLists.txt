@@ -14,7 +14,8 @@ target_compile_definitions(vibrobed_campaign PRIVATE VIBROBED_GIT_COMMIT="${VIBR
                                                      VIBROBED_GIT_DIRTY=${VIBROBED_GIT_DIRTY})
 target_link_libraries(vibrobed_campaign PUBLIC vibrobed_archive vibrobed_scene vibrobed_core
                       Boost::mpi Boost::serialization MPI::MPI_CXX)
-# build_info.cpp asks HDF5 its version for the archive's provenance.
-target_include_directories(vibrobed_campaign PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(vibrobed_campaign PRIVATE ${HDF5_DEFINITIONS})
+# HDF5 is private to vibrobed_archive; build_info.cpp alone asks it its version
+# (for the archive's provenance), so only that file sees the HDF5 headers.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp PROPERTIES
+                            INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}" COMPILE_OPTIONS "${HDF5_DEFINITIONS}")
 target_link_libraries(vibrobed_campaign PRIVATE ${HDF5_C_LIBRARIES})
