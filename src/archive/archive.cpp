@@ -41,7 +41,7 @@ void Archive::OpenAllDatasets() {
   if (parallel_) CheckStatus(H5Pset_dxpl_mpio(h5_->dxpl.get(), H5FD_MPIO_INDEPENDENT), "H5Pset_dxpl_mpio");
   QuietErrors quiet;
   for (const Column& c : Columns()) {
-    if (IsSnapshot(c.shape) && layout_.snapshot_frames == 0) continue;
+    if (!IsPresent(c, layout_)) continue;
     if (H5Lexists(h5_->file.get(), c.name, H5P_DEFAULT) <= 0) {
       throw ArchiveError("'" + path_ + "' is corrupt or incomplete: dataset '" + c.name + "' is missing");
     }
@@ -75,6 +75,9 @@ void Archive::ReadLayout() {
   layout_.flow_nz = static_cast<int>(ReadIntAttribute(f, "flow_nz"));
   layout_.snapshot_frames = static_cast<int>(ReadIntAttribute(f, "snapshot_frames"));
   layout_.sub_particles = ReadIntAttribute(f, "sub_particles");
+  layout_.schema_version = static_cast<int>(version);
+  // Added with schema version 2.
+  layout_.adaptive_rounds = version >= 2 ? static_cast<int>(ReadIntAttribute(f, "adaptive_rounds")) : 0;
   layout_.axis_keys = SplitLines(ReadStringAttribute(f, "axes"));
   if (layout_.cases < 0 || layout_.grid_points < 0 || layout_.max_periods < 1) {
     throw ArchiveError("'" + path_ + "' has an inconsistent layout");

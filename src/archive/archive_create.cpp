@@ -53,6 +53,7 @@ void CreateLayout(hid_t file, const Layout& layout, const Provenance& provenance
   WriteIntAttribute(file, "flow_nz", layout.flow_nz);
   WriteIntAttribute(file, "snapshot_frames", layout.snapshot_frames);
   WriteIntAttribute(file, "sub_particles", layout.sub_particles);
+  WriteIntAttribute(file, "adaptive_rounds", layout.adaptive_rounds);
   WriteStringAttribute(file, "axes", JoinLines(layout.axis_keys));
   WriteStringAttribute(file, "campaign_seed", std::to_string(provenance.campaign_seed));
 }
@@ -107,7 +108,7 @@ void CreateColumn(hid_t file, const Column& c, const Layout& layout) {
 // Every dataset of the layout, then the provenance texts and attributes.
 void CreateDatasets(hid_t file, const Layout& layout, const Provenance& provenance) {
   for (const Column& c : Columns()) {
-    if (IsSnapshot(c.shape) && layout.snapshot_frames == 0) continue;
+    if (!IsPresent(c, layout)) continue;
     CreateColumn(file, c, layout);
   }
   CreateFixedString(file, "provenance/campaign_text", provenance.campaign_text,
@@ -130,7 +131,7 @@ void WritePlan(const detail::ArchiveHandles& h5, const Layout& layout, const Pro
                const std::vector<CasePlan>& plans, const std::vector<std::vector<double>>& grid_params) {
   const auto n = static_cast<std::size_t>(layout.cases);
   std::vector<std::int64_t> ids(n), grid(n);
-  std::vector<std::int32_t> replica(n);
+  std::vector<std::int32_t> replica(n), status(n);
   std::vector<std::uint64_t> seeds(n);
   std::vector<double> gamma(n), omega(n), dc(n);
   const std::size_t axes = std::max<std::size_t>(1, layout.axis_keys.size());
@@ -140,6 +141,7 @@ void WritePlan(const detail::ArchiveHandles& h5, const Layout& layout, const Pro
     grid[c] = plans[c].grid_index;
     replica[c] = plans[c].replica;
     seeds[c] = plans[c].seed;
+    status[c] = static_cast<std::int32_t>(plans[c].reserved ? CaseStatus::kReserved : CaseStatus::kPending);
     gamma[c] = plans[c].gamma;
     omega[c] = plans[c].omega;
     dc[c] = plans[c].dc;
@@ -152,6 +154,7 @@ void WritePlan(const detail::ArchiveHandles& h5, const Layout& layout, const Pro
   write_all("cases/grid_index", H5T_NATIVE_INT64, grid.data());
   write_all("cases/replica", H5T_NATIVE_INT32, replica.data());
   write_all("cases/seed", H5T_NATIVE_UINT64, seeds.data());
+  write_all("cases/status", H5T_NATIVE_INT32, status.data());
   write_all("cases/gamma", H5T_NATIVE_DOUBLE, gamma.data());
   write_all("cases/omega", H5T_NATIVE_DOUBLE, omega.data());
   write_all("cases/dc", H5T_NATIVE_DOUBLE, dc.data());

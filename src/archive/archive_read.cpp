@@ -1,8 +1,12 @@
 // Reads of the archive: provenance texts, root attributes, attempt and run
 // rows, the case summary, aggregates and single columns.
+#include <cmath>
 #include <cstring>
 
+#include "aggregate_columns.hpp"
 #include "archive_handles.hpp"
+#include "column_storage.hpp"
+#include "schema.hpp"
 #include "h5_util.hpp"
 #include "vibrobed/archive/archive.hpp"
 
@@ -51,8 +55,24 @@ std::vector<std::uint64_t> Archive::ReadStateHashes() const {
 }
 
 std::vector<double> Archive::ReadColumn(const std::string& dataset) const {
+  // A dataset newer than the file's schema version reads as missing values.
+  if (!h5_->datasets.contains(dataset)) {
+    for (const Column& c : Columns()) {
+      if (dataset == c.name && c.since > layout_.schema_version) {
+        return std::vector<double>(static_cast<std::size_t>(DimsOf(c.shape, layout_)[0]), kNaN);
+      }
+    }
+  }
   return ReadAll<double>(h5_->Dataset(dataset), H5T_NATIVE_DOUBLE, h5_->dxpl.get());
 }
+
+namespace {
+std::vector<int> AsInts(const std::vector<double>& v) {
+  std::vector<int> out(v.size(), 0);
+  for (std::size_t k = 0; k < v.size(); ++k) out[k] = std::isfinite(v[k]) ? static_cast<int>(v[k]) : 0;
+  return out;
+}
+}  // namespace
 
 CaseSummary Archive::ReadSummary() const {
   CaseSummary s;
@@ -61,6 +81,10 @@ CaseSummary Archive::ReadSummary() const {
   s.replica = ReadAll<int>(h5_->Dataset("cases/replica"), H5T_NATIVE_INT32, h5_->dxpl.get());
   s.delta_z_mean = ReadColumn("cases/delta_z_mean");
   s.I = ReadColumn("cases/I");
+  s.initial_delta_z = ReadColumn("cases/initial_delta_z");
+  s.delta_z_halves_diff = ReadColumn("cases/delta_z_halves_diff");
+  s.I_period_halves_diff = ReadColumn("cases/I_period_halves_diff");
+  s.stationarity_flags = AsInts(ReadColumn("cases/stationarity_flags"));
   s.reason = ReadStrings(h5_->Dataset("cases/reason"), kReasonLength, h5_->dxpl.get());
   const std::vector<double> flat = ReadColumn("cases/params");
   const std::size_t axes = std::max<std::size_t>(1, layout_.axis_keys.size());
@@ -72,18 +96,34 @@ CaseSummary Archive::ReadSummary() const {
 }
 
 std::vector<Aggregate> Archive::ReadAggregates() const {
-  const auto dzm = ReadColumn("aggregates/delta_z_mean"), dzsd = ReadColumn("aggregates/delta_z_sd"),
-             dzsem = ReadColumn("aggregates/delta_z_sem"), im = ReadColumn("aggregates/I_mean"),
-             isd = ReadColumn("aggregates/I_sd"), isem = ReadColumn("aggregates/I_sem");
-  const auto dzn = ReadAll<int>(h5_->Dataset("aggregates/delta_z_n"), H5T_NATIVE_INT32, h5_->dxpl.get());
-  const auto in = ReadAll<int>(h5_->Dataset("aggregates/I_n"), H5T_NATIVE_INT32, h5_->dxpl.get());
-  const auto done = ReadAll<int>(h5_->Dataset("aggregates/done"), H5T_NATIVE_INT32, h5_->dxpl.get());
-  const auto failed = ReadAll<int>(h5_->Dataset("aggregates/failed"), H5T_NATIVE_INT32, h5_->dxpl.get());
-  std::vector<Aggregate> out(dzm.size());
-  for (std::size_t g = 0; g < out.size(); ++g) {
-    out[g] = {dzm[g], dzsd[g], dzsem[g], dzn[g], im[g], isd[g], isem[g], in[g], done[g], failed[g]};
+  std::vector<Aggregate> out(static_cast<std::size_t>(layout_.grid_points));
+  for (const auto& [name, member] : AggregateF64Columns()) {
+    const std::vector<double> v = ReadColumn(name);
+    for (std::size_t g = 0; g < out.size() && g < v.size(); ++g) out[g].*member = v[g];
+  }
+  for (const auto& [name, member] : AggregateI32Columns()) {
+    const std::vector<int> v = AsInts(ReadColumn(name));
+    for (std::size_t g = 0; g < out.size() && g < v.size(); ++g) out[g].*member = v[g];
   }
   return out;
+}
+
+std::vector<std::vector<AdaptiveDecision>> Archive::ReadAdaptive() const {
+  std::vector<std::vector<AdaptiveDecision>> rounds;
+  if (layout_.adaptive_rounds == 0) return rounds;
+  const auto g = static_cast<std::size_t>(layout_.grid_points);
+  const std::vector<int> requested = AsInts(ReadColumn("adaptive/requested")), decision = AsInts(ReadColumn("adaptive/decision")),
+                         done = AsInts(ReadColumn("adaptive/done")), failed = AsInts(ReadColumn("adaptive/failed"));
+  const std::vector<double> dzsem = ReadColumn("adaptive/delta_z_sem"), isem = ReadColumn("adaptive/I_sem");
+  rounds.assign(static_cast<std::size_t>(layout_.adaptive_rounds), std::vector<AdaptiveDecision>(g));
+  for (std::size_t r = 0; r < rounds.size(); ++r) {
+    for (std::size_t k = 0; k < g; ++k) {
+      const std::size_t i = r * g + k;
+      if (i >= decision.size()) break;
+      rounds[r][k] = {requested[i], decision[i], done[i], failed[i], dzsem[i], isem[i]};
+    }
+  }
+  return rounds;
 }
 
 }  // namespace vibrobed::archive

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "aggregate_columns.hpp"
 #include "archive_handles.hpp"
 #include "column_storage.hpp"
 #include "h5_util.hpp"
@@ -64,6 +65,10 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   f64("cases/delta_z_mean", r.delta_z_mean);
   f64("cases/delta_z_sem", r.delta_z_sem);
   i32("cases/delta_z_samples", r.delta_z_samples);
+  f64("cases/delta_z_inefficiency", r.delta_z_inefficiency);
+  f64("cases/delta_z_drift_z", r.delta_z_drift_z);
+  f64("cases/delta_z_halves_diff", r.delta_z_halves_diff);
+  i32("cases/delta_z_transient", r.delta_z_transient);
   f64("cases/z_outside_mean", r.z_outside_mean);
   row("cases/strobe_time", r.strobe_time);
   row("cases/z_inside", r.z_inside);
@@ -74,6 +79,12 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   f64("cases/I_per_period", r.I_per_period);
   row("cases/I_period", r.I_period);
   row("cases/gross_period", r.gross_period);
+  f64("cases/I_period_sem", r.I_period_sem);
+  f64("cases/I_period_inefficiency", r.I_period_inefficiency);
+  f64("cases/I_period_drift_z", r.I_period_drift_z);
+  f64("cases/I_period_halves_diff", r.I_period_halves_diff);
+  i32("cases/I_period_transient", r.I_period_transient);
+  i32("cases/stationarity_flags", static_cast<std::int32_t>(r.stationarity_flags));
   if (r.flow_nx == layout_.flow_nx && r.flow_nz == layout_.flow_nz) {
     row("cases/flow_jx", r.flow_jx);
     row("cases/flow_jz", r.flow_jz);
@@ -174,34 +185,45 @@ void Archive::WriteRun(std::int64_t slot, const RunRecord& run) {
 
 void Archive::WriteAggregates(const std::vector<Aggregate>& aggregates) {
   const std::size_t g = aggregates.size();
-  std::vector<double> dzm(g), dzsd(g), dzsem(g), im(g), isd(g), isem(g);
-  std::vector<std::int32_t> dzn(g), in(g), done(g), failed(g);
-  for (std::size_t k = 0; k < g; ++k) {
-    dzm[k] = aggregates[k].delta_z_mean;
-    dzsd[k] = aggregates[k].delta_z_sd;
-    dzsem[k] = aggregates[k].delta_z_sem;
-    dzn[k] = aggregates[k].delta_z_n;
-    im[k] = aggregates[k].I_mean;
-    isd[k] = aggregates[k].I_sd;
-    isem[k] = aggregates[k].I_sem;
-    in[k] = aggregates[k].I_n;
-    done[k] = aggregates[k].done;
-    failed[k] = aggregates[k].failed;
-  }
   auto write = [&](const char* name, hid_t type, const void* data) {
     CheckStatus(H5Dwrite(h5_->Dataset(name), type, H5S_ALL, H5S_ALL, h5_->dxpl.get(), data),
                 std::string("write ") + name);
   };
-  write("aggregates/delta_z_mean", H5T_NATIVE_DOUBLE, dzm.data());
-  write("aggregates/delta_z_sd", H5T_NATIVE_DOUBLE, dzsd.data());
-  write("aggregates/delta_z_sem", H5T_NATIVE_DOUBLE, dzsem.data());
-  write("aggregates/delta_z_n", H5T_NATIVE_INT32, dzn.data());
-  write("aggregates/I_mean", H5T_NATIVE_DOUBLE, im.data());
-  write("aggregates/I_sd", H5T_NATIVE_DOUBLE, isd.data());
-  write("aggregates/I_sem", H5T_NATIVE_DOUBLE, isem.data());
-  write("aggregates/I_n", H5T_NATIVE_INT32, in.data());
-  write("aggregates/done", H5T_NATIVE_INT32, done.data());
-  write("aggregates/failed", H5T_NATIVE_INT32, failed.data());
+  auto f64 = [&](const char* name, double Aggregate::*member) {
+    std::vector<double> v(g);
+    for (std::size_t k = 0; k < g; ++k) v[k] = aggregates[k].*member;
+    write(name, H5T_NATIVE_DOUBLE, v.data());
+  };
+  auto i32 = [&](const char* name, int Aggregate::*member) {
+    std::vector<std::int32_t> v(g);
+    for (std::size_t k = 0; k < g; ++k) v[k] = aggregates[k].*member;
+    write(name, H5T_NATIVE_INT32, v.data());
+  };
+  for (const auto& [name, member] : AggregateF64Columns()) f64(name, member);
+  for (const auto& [name, member] : AggregateI32Columns()) i32(name, member);
+}
+
+void Archive::WriteAdaptiveRound(int round, const std::vector<AdaptiveDecision>& decisions) {
+  const std::size_t g = decisions.size();
+  const hid_t dxpl = h5_->dxpl.get();
+  auto row = [&](const char* name, hid_t type, const void* data) { WriteRowSlab(h5_->Dataset(name), type, dxpl, round, data, g, name); };
+  std::vector<std::int32_t> requested(g), decision(g), done(g), failed(g);
+  std::vector<double> dzsem(g), isem(g);
+  for (std::size_t k = 0; k < g; ++k) {
+    requested[k] = decisions[k].requested;
+    decision[k] = decisions[k].decision;
+    done[k] = decisions[k].done;
+    failed[k] = decisions[k].failed;
+    dzsem[k] = decisions[k].delta_z_sem;
+    isem[k] = decisions[k].I_sem;
+  }
+  row("adaptive/requested", H5T_NATIVE_INT32, requested.data());
+  row("adaptive/done", H5T_NATIVE_INT32, done.data());
+  row("adaptive/failed", H5T_NATIVE_INT32, failed.data());
+  row("adaptive/delta_z_sem", H5T_NATIVE_DOUBLE, dzsem.data());
+  row("adaptive/I_sem", H5T_NATIVE_DOUBLE, isem.data());
+  // The decision last: a round whose decision column is written is complete.
+  row("adaptive/decision", H5T_NATIVE_INT32, decision.data());
 }
 
 std::int64_t Archive::ReserveRows(std::int64_t free_attempts) {

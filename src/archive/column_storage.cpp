@@ -66,6 +66,8 @@ std::vector<hsize_t> DimsOf(ColumnShape shape, const Layout& l) {
       return {static_cast<hsize_t>(l.attempt_capacity)};
     case ColumnShape::kRuns:
       return {1};
+    case ColumnShape::kAdaptive:
+      return {static_cast<hsize_t>(l.adaptive_rounds), static_cast<hsize_t>(l.grid_points)};
   }
   return {n};
 }
@@ -73,6 +75,12 @@ std::vector<hsize_t> DimsOf(ColumnShape shape, const Layout& l) {
 bool IsSnapshot(ColumnShape shape) {
   return shape == ColumnShape::kCaseFrames || shape == ColumnShape::kCaseFrameParticles;
 }
+bool IsPresent(const Column& column, const Layout& l) {
+  if (IsSnapshot(column.shape) && l.snapshot_frames == 0) return false;
+  if (column.shape == ColumnShape::kAdaptive && l.adaptive_rounds == 0) return false;
+  return column.since <= l.schema_version;
+}
+
 bool IsExtensible(ColumnShape shape) { return shape == ColumnShape::kAttempts || shape == ColumnShape::kRuns; }
 
 H5Handle TypeOf(ColumnType type) {

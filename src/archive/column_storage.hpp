@@ -26,5 +26,8 @@ H5Handle TypeOf(ColumnType type);
 std::vector<hsize_t> DimsOf(ColumnShape shape, const Layout& l);
 bool IsSnapshot(ColumnShape shape);
 bool IsExtensible(ColumnShape shape);
+// Whether the archive of this layout has the column: snapshots only with frames,
+// /adaptive only in adaptive campaigns, nothing newer than the file's version.
+bool IsPresent(const Column& column, const Layout& l);
 
 }  // namespace vibrobed::archive

@@ -23,6 +23,7 @@ enum class ColumnShape {
   kGridAxes,            // [grid_points, axes]
   kAttempts,            // [attempts], extensible
   kRuns,                // [runs], extensible
+  kAdaptive,            // [adaptive_rounds, grid_points], only in adaptive campaigns
 };
 
 struct Column {
@@ -31,9 +32,11 @@ struct Column {
   ColumnShape shape;
   const char* units;
   const char* description;
+  int since = 1;  // first schema version with this dataset (older archives read it as missing)
 };
 
-// Every dataset of a schema-version-1 archive (snapshot ones only when frames > 0).
+// Every dataset of the archive (snapshot ones only when frames > 0, /adaptive only
+// in adaptive campaigns, and none newer than the file's schema version).
 const std::vector<Column>& Columns();
 
 }  // namespace vibrobed::archive

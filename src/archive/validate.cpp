@@ -25,7 +25,7 @@ void ValidateContents(const std::string& path, const Layout& l, hid_t file) {
     return ds;
   };
   for (const Column& c : Columns()) {
-    if (IsSnapshot(c.shape) && l.snapshot_frames == 0) continue;
+    if (!IsPresent(c, l)) continue;
     H5Handle ds = open(c.name);
     H5Handle space{H5Dget_space(ds.get()), H5Sclose};
     const int rank = space ? H5Sget_simple_extent_ndims(space.get()) : -1;
@@ -84,7 +84,7 @@ void ValidateContents(const std::string& path, const Layout& l, hid_t file) {
   read("attempts/case_id", H5T_NATIVE_INT64, attempt_case);
   read("attempts/outcome", H5T_NATIVE_INT32, outcome);
   for (std::size_t c = 0; c < status.size(); ++c) {
-    if (status[c] < 0 || status[c] > 3) throw corrupt("cases/status[" + std::to_string(c) + "] is not a status");
+    if (status[c] < 0 || status[c] > static_cast<int>(CaseStatus::kReserved)) throw corrupt("cases/status[" + std::to_string(c) + "] is not a status");
     if (case_id[c] != static_cast<std::int64_t>(c)) throw corrupt("cases/case_id[" + std::to_string(c) + "] is wrong");
     if (grid_index[c] < 0 || grid_index[c] >= l.grid_points) {
       throw corrupt("cases/grid_index[" + std::to_string(c) + "] is out of range");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "adaptive.hpp"
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
 
@@ -21,7 +22,8 @@ CampaignContext PlanCampaign(const scene::CampaignDef& def) {
   ctx.cost.assign(n, 0.0);
   ctx.layout.cases = static_cast<std::int64_t>(n);
   ctx.layout.grid_points = static_cast<std::int64_t>(ctx.table.grid_params.size());
-  ctx.layout.replicas = def.replicas;
+  ctx.layout.replicas = def.RowsPerGridPoint();
+  if (def.adaptive.enabled) ctx.layout.adaptive_rounds = AdaptiveRounds(def.adaptive);
   for (const auto& axis : def.axes) ctx.layout.axis_keys.push_back(axis.key);
   for (std::size_t c = 0; c < n; ++c) {
     const PlannedCase& pc = ctx.table.cases[c];
@@ -29,6 +31,7 @@ CampaignContext PlanCampaign(const scene::CampaignDef& def) {
     plan.grid_index = pc.grid_index;
     plan.replica = pc.replica;
     plan.seed = pc.seed;
+    plan.reserved = def.adaptive.enabled && pc.replica >= def.adaptive.min_replicas;
     plan.params = ctx.table.grid_params[static_cast<std::size_t>(pc.grid_index)];
     plan.gamma = plan.omega = plan.dc = std::nan("");
     try {

@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "adaptive.hpp"
 #include "case_table.hpp"
 #include "collective.hpp"
 #include "signals.hpp"
@@ -214,7 +215,9 @@ int Execution::Finalise() {
   int code = kExitDone;
   if (comm_.rank() == 0) {
     const archive::CaseSummary summary = archive_.ReadSummary();
-    archive_.WriteAggregates(archive::ComputeAggregates(summary, archive_.layout().grid_points));
+    std::vector<archive::Aggregate> aggregates = archive::ComputeAggregates(summary, archive_.layout().grid_points);
+    MarkTargetsMissed(aggregates, archive_.ReadAdaptive());
+    archive_.WriteAggregates(aggregates);
     TestPause("finalise");
     const bool incomplete = std::any_of(summary.status.begin(), summary.status.end(), [](int s) {
       return s == static_cast<int>(CaseStatus::kPending) || s == static_cast<int>(CaseStatus::kRunning);

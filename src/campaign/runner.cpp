@@ -13,6 +13,7 @@
 #include "collective.hpp"
 #include "execution.hpp"
 #include "open_archive.hpp"
+#include "runner_steps.hpp"
 #include "signals.hpp"
 #include "test_pause.hpp"
 #include "vibrobed/archive/archive.hpp"
@@ -86,9 +87,12 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
       comm.barrier();
     });
     archive::Archive archive = archive::Archive::Open(path, comm);
-    std::vector<std::int64_t> todo(static_cast<std::size_t>(ctx.layout.cases));
-    std::iota(todo.begin(), todo.end(), 0);
-    return Execute(comm, ctx, archive, todo, "sweep", options, invoked);
+    std::vector<std::int64_t> todo;
+    for (std::size_t c = 0; c < ctx.plans.size(); ++c) {
+      if (!ctx.plans[c].reserved) todo.push_back(static_cast<std::int64_t>(c));
+    }
+    const int code = Execute(comm, ctx, archive, todo, "sweep", options, invoked);
+    return ContinueAdaptive(comm, ctx, path, options, code);
   });
 }
 
@@ -100,6 +104,7 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
     std::optional<archive::Archive> archive;
     std::optional<CampaignContext> ctx;
     if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
+    RequestDecidedReplicas(comm, *ctx, *archive);
     const std::vector<int> status = archive->ReadStatus();
     std::vector<std::int64_t> todo;
     for (std::size_t c = 0; c < status.size(); ++c) {
@@ -110,7 +115,8 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
     comm.barrier();
     if (comm.rank() == 0) OrAbort(comm, [&] { RepairAttempts(*archive); });
     comm.barrier();
-    return Execute(comm, *ctx, *archive, todo, "resume", options, invoked);
+    const int code = Execute(comm, *ctx, *archive, todo, "resume", options, invoked);
+    return ContinueAdaptive(comm, *ctx, archive_path, options, code);
   });
 }
 
@@ -161,7 +167,7 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
         }
         if (where->Matches(v)) take = true;
       }
-      if (take) todo.push_back(id);
+      if (take && summary.status[c] != static_cast<int>(CaseStatus::kReserved)) todo.push_back(id);
     }
     if (todo.empty()) {
       if (comm.rank() == 0) std::fprintf(stderr, "vibrobed: rerun: no case matches; nothing to do\n");

@@ -12,6 +12,8 @@ const char* StatusName(CaseStatus status) {
       return "done";
     case CaseStatus::kFailed:
       return "failed";
+    case CaseStatus::kReserved:
+      return "reserved";
   }
   return "unknown";
 }

@@ -9,6 +9,8 @@ target_link_libraries(archive_tests PRIVATE vibrobed_campaign GTest::gtest)
 # and the corrupt-file errors independently of the archive code); HDF5 is
 # private to vibrobed_archive, so the test adds it itself.
 target_include_directories(archive_tests PRIVATE ${HDF5_INCLUDE_DIRS})
+# case_table is private to the campaign library; the case identity test reaches it on purpose.
+target_include_directories(archive_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/campaign)
 target_compile_definitions(archive_tests PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(archive_tests PRIVATE ${HDF5_C_LIBRARIES})
 # VIBROBED_MPI_TEST_ENV: tests/CMakeLists.txt.

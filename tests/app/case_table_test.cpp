@@ -6,7 +6,7 @@
 #include <string>
 #include <tuple>
 
-#include "vibrobed/campaign/case_table.hpp"
+#include "case_table.hpp"
 #include "vibrobed/scene/campaign_file.hpp"
 
 namespace vibrobed::campaign {

@@ -23,7 +23,7 @@ struct ArchiveHandles;
 }  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 inline constexpr std::size_t kReasonLength = 256;
 inline constexpr std::size_t kHostLength = 64;
 inline constexpr std::size_t kCommandLength = 1024;
@@ -40,6 +40,8 @@ struct Layout {
   int snapshot_frames = 0;  // 0: no snapshot datasets
   std::int64_t sub_particles = 0;
   std::int64_t attempt_capacity = 0;
+  int adaptive_rounds = 0;  // rows of /adaptive; 0: not an adaptive campaign
+  int schema_version = kSchemaVersion;  // of the file (older ones are read, never written)
 };
 
 // What is known about every case before it runs.
@@ -49,6 +51,7 @@ struct CasePlan {
   std::uint64_t seed = 0;
   std::vector<double> params;           // one per axis
   double gamma = 0, omega = 0, dc = 0;  // effective scene values (NaN when no tube)
+  bool reserved = false;                // adaptive: not requested yet (status 4)
 };
 
 struct Provenance {
@@ -83,13 +86,43 @@ struct RunRecord {
 };
 
 // One row of the aggregates per grid point.
-struct Aggregate {
-  double delta_z_mean, delta_z_sd, delta_z_sem;
-  int delta_z_n;
-  double I_mean, I_sd, I_sem;
-  int I_n;
-  int done, failed;
+// The checks of a grid point (docs/STATISTICS.md 2), bits of Aggregate::flags.
+enum AggregateFlag : int {
+  kAggregateTrusted = 0,
+  kAggregateFailures = 1 << 0,      // failure fraction above kFailureFractionFlag
+  kAggregateDrift = 1 << 1,         // the replicas' window halves disagree (delta z or I)
+  kAggregateMemory = 1 << 2,        // the memory slope is significant
+  kAggregateTargetMissed = 1 << 3,  // adaptive: stopped above the sem target
+  kAggregateFewReplicas = 1 << 4,   // fewer than 3 done replicas
 };
+inline constexpr double kFailureFractionFlag = 0.1;
+inline constexpr double kAggregateSignificance = 0.01;  // p below: drift or memory
+
+struct Aggregate {
+  double delta_z_mean = 0, delta_z_sd = 0, delta_z_sem = 0;
+  int delta_z_n = 0;
+  double I_mean = 0, I_sd = 0, I_sem = 0;
+  int I_n = 0;
+  int done = 0, failed = 0;
+  int requested = 0;  // replicas requested (not reserved)
+  double failure_fraction = 0;
+  int nonstationary = 0;  // done replicas with a stationarity flag
+  double delta_z_halves_p = 0, I_halves_p = 0;
+  double memory_slope = 0, memory_slope_se = 0, memory_p = 0;
+  int flags = 0;  // AggregateFlag bits
+};
+
+// One grid point's adaptive decision after a round (/adaptive, docs/STATISTICS.md 3).
+enum class AdaptiveOutcome : int { kNotReached = -1, kStart = 0, kMore = 1, kTargetMet = 2, kMaxReplicas = 3, kFailureLimit = 4 };
+struct AdaptiveDecision {
+  int requested = 0;
+  int decision = static_cast<int>(AdaptiveOutcome::kNotReached);
+  int done = 0, failed = 0;
+  double delta_z_sem = 0, I_sem = 0;
+};
+
+// Names of the set bits of Aggregate::flags ("failures", "drift", ...).
+std::vector<std::string> AggregateFlagNames(int flags);
 
 // Summaries read back for aggregates, status and scheduling.
 struct CaseSummary {
@@ -97,6 +130,8 @@ struct CaseSummary {
   std::vector<std::int64_t> grid_index;
   std::vector<int> replica;
   std::vector<double> delta_z_mean, I;
+  std::vector<double> initial_delta_z, delta_z_halves_diff, I_period_halves_diff;  // NaN in schema-1 archives
+  std::vector<int> stationarity_flags;
   std::vector<std::string> reason;
   std::vector<std::vector<double>> params;  // [case][axis]
 };
@@ -130,6 +165,10 @@ class Archive {
   void WriteAttemptOutcome(std::int64_t slot, int outcome, const std::string& reason);
   void WriteRun(std::int64_t slot, const RunRecord& run);
   void WriteAggregates(const std::vector<Aggregate>& aggregates);
+  // Rank 0: the decisions of one round, one per grid point (row `round` of /adaptive).
+  void WriteAdaptiveRound(int round, const std::vector<AdaptiveDecision>& decisions);
+  // [round][grid point]; rounds not reached have decision kNotReached.
+  std::vector<std::vector<AdaptiveDecision>> ReadAdaptive() const;
 
   // Collective: grow /attempts and /runs so at least `free_attempts` attempt
   // rows and one run row are free; returns the first free run row.

@@ -13,7 +13,8 @@
 
 namespace vibrobed {
 
-enum class CaseStatus : int { kPending = 0, kRunning = 1, kDone = 2, kFailed = 3 };
+// kReserved: a row of an adaptive campaign that no decision has requested (yet).
+enum class CaseStatus : int { kPending = 0, kRunning = 1, kDone = 2, kFailed = 3, kReserved = 4 };
 
 // CaseResult::stationarity_flags: delta z in the low bits, the per-period I from here.
 inline constexpr int kIFlagShift = 8;
