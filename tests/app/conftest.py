@@ -11,7 +11,6 @@ tools/env.sh. By hand:
 
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -20,8 +19,7 @@ import pytest
 # its own conftest.py (tests/tools) in the same session.
 sys.modules.setdefault("vibrobed_app_tests", sys.modules[__name__])
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
-
+# vibrobed_testlib is tests/common/vibrobed_testlib.py (on the path by tests/pytest.ini).
 from vibrobed_testlib import *  # noqa: E402,F401,F403 (the test modules import them from here)
 from vibrobed_testlib import TIMEOUT, kill_stray_jobs, status_json, write_grid_campaign  # noqa: E402
 

@@ -2,11 +2,7 @@
 Python suites share (tests/common/vibrobed_testlib.py: processes killed as a
 whole, archive comparisons, status)."""
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
-
+# vibrobed_testlib is tests/common/vibrobed_testlib.py (on the path by tests/pytest.ini).
 from vibrobed_testlib import *  # noqa: E402,F401,F403 (the tests use them as rh.NAME)
 from vibrobed_testlib import SOURCE_DIR, write_grid_campaign  # noqa: E402
 

@@ -1,4 +1,7 @@
-"""Fixtures for the tests of the archive tools (tools/*.py).
+"""Fixtures for the tests of the Python package (tools/vibrobed: reader,
+figures, report), run from the source tree: pytest.ini puts tools/ on the
+path of this process, and the commands run as `python3 -m vibrobed ...` with
+PYTHONPATH=tools (test_python_package.py tests the installed console scripts).
 
 A session makes two REAL archives with the vibrobed binary (env VIBROBED,
 default build/src/app/vibrobed): a small campaign swept under mpirun and a
@@ -13,7 +16,6 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import h5py
@@ -23,7 +25,6 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 TOOLS = ROOT / "tools"
 PYTHON = "/usr/bin/python3"
-sys.path.insert(0, str(TOOLS))
 
 # tools/env.sh: Open MPI as root, oversubscription on 2 cores, loopback only.
 MPI_ENV = {
@@ -63,6 +64,7 @@ def _env() -> dict:
     for k, v in MPI_ENV.items():
         env.setdefault(k, v)
     env["MPLBACKEND"] = "Agg"
+    env["PYTHONPATH"] = str(TOOLS)
     return env
 
 
@@ -119,6 +121,39 @@ def snapshot_archive(vibrobed, work) -> Path:
     return out
 
 
+# A campaign over two keys that are not the paper's (Γ, ω, Dc stay the scene's 5, 3, 30);
+# contact.gamma is the dashpot, not the drive's Γ. 1 replica: 4 cases.
+GENERIC_CAMPAIGN = f"""\
+[campaign]
+name = "generic"
+scene = "{SCENE}"
+replicas = 1
+seed = 515151
+
+[set]
+{chr(10).join(f'"{k}" = {v}' for k, v in SHORT.items())}
+
+[axes]
+"grains.count" = [150, 200]
+"contact.gamma" = [1.0, 2.0]
+"""
+
+
+@pytest.fixture(scope="session")
+def generic_archive(vibrobed, work) -> Path:
+    """A real 4-case archive of a grains.count × contact.gamma campaign (mpirun -n 3)."""
+    mpirun = shutil.which("mpirun")
+    if not mpirun:
+        pytest.fail("mpirun not found on PATH (Debian: openmpi-bin)", pytrace=False)
+    d = work / "generic"
+    d.mkdir()
+    (d / "generic.toml").write_text(GENERIC_CAMPAIGN)
+    out = d / "generic.h5"
+    _run([mpirun, "-n", "3", vibrobed, "sweep", "generic.toml", "--out", str(out)], cwd=d)
+    assert out.is_file()
+    return out
+
+
 # Statuses of the partial copy: 5 done, 1 failed, 1 running (interrupted), 1 pending.
 PARTIAL_STATUS = [2, 2, 1, 2, 3, 0, 2, 2]
 PARTIAL_REASON = "torn grain: spring strain 0.95 > 0.9 (test)"
@@ -164,7 +199,8 @@ def bad_files(work, campaign_archive) -> dict[str, tuple[Path, str]]:
 
 
 def run_tool(tool: str, *args, check: bool = True, cwd=None) -> subprocess.CompletedProcess:
-    cmd = [PYTHON, str(TOOLS / tool), *map(str, args)]
+    """`python3 -m vibrobed TOOL ARGS`, TOOL e.g. "report" or "plot delta-z"."""
+    cmd = [PYTHON, "-m", "vibrobed", *tool.split(), *map(str, args)]
     p = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300, cwd=cwd)
     if check and p.returncode != 0:
         pytest.fail(f"{tool} exited {p.returncode}\nstdout:\n{p.stdout[-3000:]}\nstderr:\n{p.stderr[-3000:]}",
@@ -178,18 +214,21 @@ def describe(tool: str, *args) -> dict:
 
 
 @pytest.fixture(scope="session")
-def described(campaign_archive, partial_archive, snapshot_archive, work):
+def described(campaign_archive, partial_archive, snapshot_archive, work, request):
     """Cache: described(tool, which) runs the tool once with --describe on the
-    'campaign', 'partial' or 'snapshot' archive and returns its JSON."""
+    'campaign', 'partial', 'snapshot' or 'generic' archive and returns its JSON."""
     archives = {"campaign": campaign_archive, "partial": partial_archive, "snapshot": snapshot_archive}
-    out_of = {"plot_delta_z.py": "dz.png", "plot_flow.py": "flow", "plot_series.py": "series",
-              "plot_snapshot.py": "snap.png", "report.py": "report"}
+    lazy = {"generic": "generic_archive"}
+    out_of = {"plot delta-z": "dz.png", "plot flow": "flow", "plot series": "series",
+              "plot snapshot": "snap.png", "report": "report"}
     cache: dict = {}
 
     def get(tool: str, which: str) -> dict:
         key = (tool, which)
+        if which not in archives:
+            archives[which] = request.getfixturevalue(lazy[which])
         if key not in cache:
-            d = work / "out" / which
+            d = work / "out" / which / tool.replace(" ", "_")
             d.mkdir(parents=True, exist_ok=True)
             cache[key] = describe(tool, archives[which], "--out", d / out_of[tool])
         return cache[key]

@@ -1,4 +1,4 @@
-"""The plotting tools and the report, run as subprocesses on real archives."""
+"""The figures (vibrobed-plot) and the report (vibrobed-report), run as subprocesses on real archives."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import re
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from html import escape as html_escape
 from pathlib import Path
@@ -16,14 +15,12 @@ import h5py
 import numpy as np
 import pytest
 
-import vibrobed_archive as va
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
-from vibrobed_testlib import signal_job, wait_session_gone  # noqa: E402 (jobs killed as a whole)
+import vibrobed.archive as va
+from vibrobed_testlib import signal_job, wait_session_gone  # jobs killed as a whole (tests/common, pytest.ini)
 from conftest import CAMPAIGN, CAMPAIGN_CASES, PARTIAL_REASON, run_tool
 from conftest import _env as conftest_env
 
-TOOLS = ["plot_delta_z.py", "plot_flow.py", "plot_series.py", "plot_snapshot.py", "report.py"]
+TOOLS = ["plot delta-z", "plot flow", "plot series", "plot snapshot", "report"]
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -50,7 +47,7 @@ def titles(desc: dict) -> list[str]:
 # -- Δz figure --------------------------------------------------------------
 
 def test_delta_z_figure(described):
-    d = described("plot_delta_z.py", "campaign")
+    d = described("plot delta-z", "campaign")
     (fig,) = d["figures"]
     assert_png(fig["file"])
     assert [p["title"] for p in fig["panels"]] == ["(a) Γ = 5", "(b) Γ = 7"]
@@ -67,7 +64,7 @@ def test_delta_z_figure(described):
 
 
 def test_delta_z_figure_partial(described):
-    d = described("plot_delta_z.py", "partial")
+    d = described("plot delta-z", "partial")
     (fig,) = d["figures"]
     assert_png(fig["file"])
     assert d["partial"] and "PARTIAL: 5 of 8 cases done" in fig["suptitle"]
@@ -80,7 +77,7 @@ def test_delta_z_figure_partial(described):
 # -- flow figure --------------------------------------------------------------
 
 def test_flow_figures(described):
-    d = described("plot_flow.py", "campaign")
+    d = described("plot flow", "campaign")
     files = [Path(f["file"]).name for f in d["figures"]]
     assert files == ["flow_dc30.png", "flow_dc18.png"]
     for f, dc in zip(d["figures"], ("30", "18")):
@@ -97,7 +94,7 @@ def test_flow_figures(described):
 
 
 def test_flow_figures_partial(described):
-    d = described("plot_flow.py", "partial")
+    d = described("plot flow", "partial")
     assert all("PARTIAL: 5 of 8 cases done" in f["suptitle"] for f in d["figures"])
     ts = titles(d)
     assert all("partial" in t for t in ts)
@@ -110,7 +107,7 @@ def test_flow_figures_partial(described):
 # -- time series ---------------------------------------------------------------
 
 def test_series_figure(described):
-    d = described("plot_series.py", "campaign")
+    d = described("plot series", "campaign")
     (fig,) = d["figures"]
     assert_png(fig["file"])
     panels = fig["panels"]
@@ -123,7 +120,7 @@ def test_series_figure(described):
 
 
 def test_series_figure_partial(described):
-    d = described("plot_series.py", "partial")
+    d = described("plot series", "partial")
     (fig,) = d["figures"]
     assert "PARTIAL" in fig["suptitle"]
     zp = fig["panels"][0::2]
@@ -134,7 +131,7 @@ def test_series_figure_partial(described):
 
 
 def test_series_pages(campaign_archive, tmp_path):
-    p = run_tool("plot_series.py", campaign_archive, "--out", tmp_path / "s", "--rows", "1", "--describe")
+    p = run_tool("plot series", campaign_archive, "--out", tmp_path / "s", "--rows", "1", "--describe")
     d = json.loads(p.stdout)
     assert [Path(f["file"]).name for f in d["figures"]] == [f"s_p{k}.png" for k in range(1, 5)]
     assert "page 4 of 4" in d["figures"][-1]["suptitle"]
@@ -143,7 +140,7 @@ def test_series_pages(campaign_archive, tmp_path):
 # -- snapshot ----------------------------------------------------------------
 
 def test_snapshot_figure(described):
-    d = described("plot_snapshot.py", "snapshot")
+    d = described("plot snapshot", "snapshot")
     (fig,) = d["figures"]
     assert_png(fig["file"], 30_000)
     (panel,) = fig["panels"]
@@ -157,18 +154,18 @@ def test_snapshot_figure(described):
 
 
 def test_snapshot_frame_selection(snapshot_archive, tmp_path):
-    p = run_tool("plot_snapshot.py", snapshot_archive, "--frame", "0", "--out", tmp_path / "f0.png", "--describe")
+    p = run_tool("plot snapshot", snapshot_archive, "--frame", "0", "--out", tmp_path / "f0.png", "--describe")
     d = json.loads(p.stdout)
     assert d["frame"] == 0 and "frame 0: t = 0.000" in d["figures"][0]["panels"][0]["title"]
     assert_png(tmp_path / "f0.png")
-    bad = run_tool("plot_snapshot.py", snapshot_archive, "--frame", "99", "--out", tmp_path / "x.png", check=False)
+    bad = run_tool("plot snapshot", snapshot_archive, "--frame", "99", "--out", tmp_path / "x.png", check=False)
     assert bad.returncode == 2 and "frame 99" in bad.stderr and not (tmp_path / "x.png").exists()
-    bad = run_tool("plot_snapshot.py", snapshot_archive, "--case", "3", "--out", tmp_path / "x.png", check=False)
+    bad = run_tool("plot snapshot", snapshot_archive, "--case", "3", "--out", tmp_path / "x.png", check=False)
     assert bad.returncode == 2 and "out of range" in bad.stderr
 
 
 def test_snapshot_needs_snapshots(campaign_archive, tmp_path):
-    p = run_tool("plot_snapshot.py", campaign_archive, "--out", tmp_path / "x.png", check=False)
+    p = run_tool("plot snapshot", campaign_archive, "--out", tmp_path / "x.png", check=False)
     assert p.returncode == 2
     assert "has no snapshots" in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "x.png").exists()
@@ -176,15 +173,15 @@ def test_snapshot_needs_snapshots(campaign_archive, tmp_path):
 
 # -- one-case archive without axes through every figure -------------------------
 
-@pytest.mark.parametrize("tool", ["plot_delta_z.py", "plot_flow.py", "plot_series.py"])
+@pytest.mark.parametrize("tool", ["plot delta-z", "plot flow", "plot series"])
 def test_single_case_archive(described, tool):
     d = described(tool, "snapshot")
     assert d["figures"] and not d["partial"]
     for f in d["figures"]:
         assert_png(f["file"], 8_000)
-    if tool == "plot_delta_z.py":
+    if tool == "plot delta-z":
         assert [p["title"] for p in d["figures"][0]["panels"]] == ["(a) Γ = 5"]
-    if tool == "plot_flow.py":
+    if tool == "plot flow":
         assert Path(d["figures"][0]["file"]).name == "flow_dc30.png"
         assert "(n=1)" in d["figures"][0]["panels"][0]["title"]
 
@@ -192,7 +189,7 @@ def test_single_case_archive(described, tool):
 # -- report ----------------------------------------------------------------
 
 def test_report(described):
-    d = described("report.py", "campaign")
+    d = described("report", "campaign")
     html = Path(d["html"]).read_text()
     assert d["errors"] == [] and not d["partial"] and "PARTIAL" not in html
     names = [f["name"] for f in d["figures"]]
@@ -210,7 +207,7 @@ def test_report(described):
 
 
 def test_report_partial(described):
-    d = described("report.py", "partial")
+    d = described("report", "partial")
     html = Path(d["html"]).read_text()
     assert d["partial"] and d["banner"] == "PARTIAL: 5 of 8 cases done"
     assert "<div class='banner'>PARTIAL: 5 of 8 cases done" in html
@@ -221,7 +218,7 @@ def test_report_partial(described):
 
 
 def test_report_with_snapshot(described):
-    d = described("report.py", "snapshot")
+    d = described("report", "snapshot")
     assert "snapshot.png" in [f["name"] for f in d["figures"]]
     assert "written by &#x27;vibrobed run&#x27;" in Path(d["html"]).read_text()  # its campaign text
 
@@ -285,9 +282,9 @@ def test_killed_sweep_then_resume(vibrobed, work):
         assert a.aggregates()["source"] == "computed"
         assert np.all(np.isfinite(a.case("delta_z_mean")[a.done])) and np.all(np.isfinite(a.case("I")[a.done]))
         assert [r["exit_code"] for r in a.runs()] == [-1]
-    dz = json.loads(run_tool("plot_delta_z.py", out, "--out", d / "dz.png", "--describe").stdout)
+    dz = json.loads(run_tool("plot delta-z", out, "--out", d / "dz.png", "--describe").stdout)
     assert f"PARTIAL: {k} of {CAMPAIGN_CASES} cases done" in dz["figures"][0]["suptitle"]
-    rep = json.loads(run_tool("report.py", out, "--out", d / "report", "--describe").stdout)
+    rep = json.loads(run_tool("report", out, "--out", d / "report", "--describe").stdout)
     assert rep["banner"] == f"PARTIAL: {k} of {CAMPAIGN_CASES} cases done"
     assert f"PARTIAL: {k} of {CAMPAIGN_CASES} cases done" in Path(rep["html"]).read_text()
 
@@ -300,6 +297,6 @@ def test_killed_sweep_then_resume(vibrobed, work):
         assert [r["kind"] for r in a.runs()] == ["sweep", "resume"]
         interrupted = [t for t in a.attempts() if t["outcome"] == 0]
         assert interrupted, "the killed sweep's running attempts should be marked interrupted"
-    rep = json.loads(run_tool("report.py", out, "--out", d / "report2", "--describe").stdout)
+    rep = json.loads(run_tool("report", out, "--out", d / "report2", "--describe").stdout)
     html = Path(rep["html"]).read_text()
     assert not rep["partial"] and "PARTIAL" not in html and "interrupted (job ended)" in html

@@ -1,4 +1,4 @@
-"""tools/vibrobed_archive.py against real archives and src/archive/schema.cpp."""
+"""The reader (vibrobed.archive) against real archives and src/archive/schema.cpp."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
-import vibrobed_archive as va
+import vibrobed.archive as va
 from conftest import CAMPAIGN_CASES, CAMPAIGN_GRID, PARTIAL_REASON, PARTIAL_STATUS, ROOT
 
 

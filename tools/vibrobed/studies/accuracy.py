@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Work-precision study: what accuracy costs in time (docs/ACCURACY.md).
 
 Drives build/bench/accuracy (single contacts, trajectory divergence, energy
@@ -20,8 +19,11 @@ campaign for the replica count study (`mpirun vibrobed sweep`), and writes
 Stages run in order and can be picked with --stages; every stage writes its
 CSV, so `--stages table,plot` only redraws from the stored CSVs.
 
-    /usr/bin/python3 tools/accuracy.py --build build-acc              # everything (~15 min CPU)
-    /usr/bin/python3 tools/accuracy.py --stages table,plot            # redraw only
+    python3 -m vibrobed.studies.accuracy --build build-acc      # everything (~15 min CPU)
+    python3 -m vibrobed.studies.accuracy --stages table,plot    # redraw only
+
+Run from the root of the source tree (or give --root): it reads the shipped
+scene and writes docs/accuracy/ there.
 
 Costs are CPU seconds (the machine is shared; CPU time is the steadier
 measure), of the paper case (200 grains, 1000 sub-particles) per vibration
@@ -45,8 +47,7 @@ from collections import defaultdict
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+ROOT = os.getcwd()  # the source tree (--root); main() sets it
 
 STAGES = ("bounds", "contacts", "trajectory", "skin", "observables", "replicas", "table", "plot")
 
@@ -83,7 +84,7 @@ def mean_sem(values):
 
 
 def log(msg: str) -> None:
-    print(f"accuracy.py: {msg}", file=sys.stderr, flush=True)
+    print(f"accuracy: {msg}", file=sys.stderr, flush=True)
 
 
 def write_csv(path: str, rows: list[dict], fields: list[str] | None = None) -> None:
@@ -180,11 +181,11 @@ def stage_bounds(args) -> None:
 def stage_bench(args, mode: str, extra: list[str]) -> None:
     exe = os.path.join(args.build, "bench", "accuracy")
     if not os.access(exe, os.X_OK):
-        sys.exit(f"accuracy.py: {exe} not found: build the 'accuracy' target first")
+        sys.exit(f"accuracy: {exe} not found: build the 'accuracy' target first")
     log(f"{mode}: {exe} {mode} {' '.join(extra)}")
     out, err, code, cpu = run_timed([exe, mode] + extra)
     if code != 0:
-        sys.exit(f"accuracy.py: {mode} failed ({code}):\n{err}")
+        sys.exit(f"accuracy: {mode} failed ({code}):\n{err}")
     path = os.path.join(args.out, f"{mode}.csv")
     with open(path, "w") as f:
         f.write(out)
@@ -293,7 +294,7 @@ def summarise_observables(args) -> list[dict]:
 # ---------------------------------------------------------------- replica count via a campaign
 
 def stage_replicas(args) -> None:
-    import vibrobed_archive as va  # noqa: E402  (tools/ on sys.path)
+    from .. import archive as va
 
     archive = args.archive
     if not archive:
@@ -314,7 +315,7 @@ def stage_replicas(args) -> None:
         log("replicas: " + " ".join(cmd))
         p = subprocess.run(cmd, env=env, capture_output=True, text=True)
         if p.returncode != 0:
-            sys.exit(f"accuracy.py: sweep failed ({p.returncode}):\n{p.stderr[-2000:]}")
+            sys.exit(f"accuracy: sweep failed ({p.returncode}):\n{p.stderr[-2000:]}")
     log(f"replicas: reading {archive}")
     with va.open_archive(archive) as a:
         dz = np.asarray(a.case("delta_z_mean"), float)
@@ -443,7 +444,7 @@ def stage_plot(args) -> None:
     panels = [
         ("Restitution coefficient  |e − e_ref|  (worst contact phase)",
          [("restitution_wall_disc", "-", "o", "disc on wall disc"), ("restitution_free_discs", "--", "s", "two free discs"),
-          ("restitution_plate", ":", "^", "disc on plate")], "SPEC 5: 3e-3 at dt 1e-3", 3e-3),
+          ("restitution_plate", ":", "^", "disc on plate")], "docs/MODEL.md §5: 3e-3 at dt 1e-3", 3e-3),
         ("Contact time  |t_c − t_ref| / t_ref  (worst phase)",
          [("contact_time_wall_disc", "-", "o", "disc on wall disc"), ("contact_time_free_discs", "--", "s", "two free discs")],
          None, None),
@@ -583,24 +584,32 @@ def stage_plot(args) -> None:
         save_png(fig, args.out, "replicas.png")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="build directory (default build/)")
+def main(argv=None) -> None:
+    global ROOT
+    ap = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.accuracy", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--root", default=os.getcwd(), help="the vibrobed source tree (default: the current directory)")
+    ap.add_argument("--build", default=None, help="build directory (default ROOT/build)")
     ap.add_argument("--cli", help="vibrobed executable (default BUILD/src/app/vibrobed)")
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "accuracy"))
+    ap.add_argument("--out", default=None, help="output directory (default ROOT/docs/accuracy)")
     ap.add_argument("--stages", default=",".join(STAGES), help="comma separated, from " + ",".join(STAGES))
     ap.add_argument("--jobs", type=int, default=2, help="concurrent CLI runs / campaign workers (default 2)")
     ap.add_argument("--replicas", type=int, default=OBS_REPLICAS, help="seeds per dt for the observables")
     ap.add_argument("--replica-count", type=int, default=REPLICA_COUNT, help="campaign replicas for the sem study")
     ap.add_argument("--archive", help="replicas stage: read this campaign archive instead of running one")
-    args = ap.parse_args()
-    args.build = os.path.abspath(args.build)
+    args = ap.parse_args(argv)
+    ROOT = os.path.abspath(args.root)
+    if not os.path.isfile(os.path.join(ROOT, "campaigns", "scenes", "maeno1995.toml")):
+        sys.exit(f"accuracy: '{ROOT}' is not the vibrobed source tree (no campaigns/scenes/maeno1995.toml): "
+                 "run from its root or give --root")
+    args.build = os.path.abspath(args.build or os.path.join(ROOT, "build"))
+    args.out = args.out or os.path.join(ROOT, "docs", "accuracy")
     args.cli = args.cli or os.path.join(args.build, "src", "app", "vibrobed")
     os.makedirs(args.out, exist_ok=True)
     stages = [s for s in args.stages.split(",") if s]
     for s in stages:
         if s not in STAGES:
-            sys.exit(f"accuracy.py: unknown stage {s}")
+            sys.exit(f"accuracy: unknown stage {s}")
     if "bounds" in stages:
         stage_bounds(args)
     if "contacts" in stages:

@@ -1,11 +1,10 @@
-#!/usr/bin/python3
 """A self-contained HTML report of a vibrobed archive: DIR/index.html with
 the figures beside it as PNGs (Δz, flow per Dc, time series, a snapshot when
-the archive has them), the aggregate table, data-quality notes, failures with
+the archive has them; laid out by the campaign's own axes), the aggregate table, data-quality notes, failures with
 reasons, the runs and the provenance (git commit, campaign and scene text).
 A partial archive (cases pending or running) gets a "PARTIAL" banner.
 
-    tools/report.py ARCHIVE [--out DIR] [--describe]
+    vibrobed-report ARCHIVE [--out DIR] [--describe]
 """
 
 from __future__ import annotations
@@ -19,12 +18,13 @@ import traceback
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vibrobed_archive as va  # noqa: E402
-import plot_delta_z  # noqa: E402
-import plot_flow  # noqa: E402
-import plot_series  # noqa: E402
-import plot_snapshot  # noqa: E402
+from . import __version__, cli
+from . import archive as va
+from .figures import delta_z as plot_delta_z
+from .figures import flow as plot_flow
+from .figures import series as plot_series
+from .figures import snapshot as plot_snapshot
+from .figures.common import describe_figure, print_description
 
 CSS = """
 body { font-family: sans-serif; max-width: 1200px; margin: 1.5em auto; padding: 0 1em; color: #222; }
@@ -63,49 +63,56 @@ def table(header: list[str], rows: list[list], left: set[int] = frozenset()) -> 
 
 
 def quality_notes(a: va.Archive) -> list[tuple[str, str]]:
-    """(class, text) notes about the done cases' data."""
+    """(class, text) notes about the done cases' data. A monitor column that
+    the archive lacks (an older writer) gives no note, not an error."""
     notes = []
     done = a.done
     ids = np.flatnonzero(done)
+
+    def column(name):
+        return a.case(name) if f"cases/{name}" in a.h5 else None
+
     def cases(mask):
         c = np.flatnonzero(mask & done)
         s = ", ".join(str(int(x)) for x in c[:20])
         return f"{c.size} case(s): {s}{' …' if c.size > 20 else ''}"
     for col, what in (("delta_z_mean", "Δz mean"), ("I", "I"), ("delta_z_sem", "Δz block sem (within-run)")):
-        v = a.case(col)
+        v = column(col)
+        if v is None:
+            continue
         bad = ~np.isfinite(v)
         if np.any(bad & done):
             cls = "warn" if col == "delta_z_sem" else "bad"
             extra = " (fewer than 2 blocks of 4 strobes in the window)" if col == "delta_z_sem" else ""
             notes.append((cls, f"done cases with NaN {what}{extra}: {cases(bad)}"))
-    strain = a.case("max_spring_strain")
+    strain = column("max_spring_strain")
     torn = a.scene_value("run.torn_strain", 0.5)
-    if np.any((strain > 0.5) & done):
-        notes.append(("warn", f"max internal spring strain > 0.5 (the SPEC's 'torn' threshold; this scene fails a "
-                              f"case above run.torn_strain = {torn}): {cases(strain > 0.5)}; "
-                              f"worst {np.nanmax(strain[done]):.3f}"))
-    out = a.case("max_grains_outside")
-    if np.any((out > 0) & done):
+    if strain is not None and np.any((strain > 0.5) & done):
+        notes.append(("warn", f"max internal spring strain > 0.5 (the first, uncalibrated 'torn' threshold of "
+                              f"docs/MODEL.md §7.3; this scene fails a case above run.torn_strain = {torn}): "
+                              f"{cases(strain > 0.5)}; worst {np.nanmax(strain[done]):.3f}"))
+    out = column("max_grains_outside")
+    if out is not None and np.any((out > 0) & done):
         notes.append(("bad", f"grains found outside the vessel: {cases(out > 0)}"))
-    below = a.case("max_below_bottom")
-    if np.any((below > 0) & done):
+    below = column("max_below_bottom")
+    if below is not None and np.any((below > 0) & done):
         notes.append(("warn", f"sub-particles below the bottom line: {cases(below > 0)}"))
-    folded = a.case("max_folded_grains")
-    if np.any((folded > 0) & done):
+    folded = column("max_folded_grains")
+    if folded is not None and np.any((folded > 0) & done):
         notes.append(("warn", f"folded grains (a ring disc pushed past its own centre; a limit of the soft model, "
                               f"docs/ACCURACY.md §5): {cases(folded > 0)}; max {int(np.max(folded[done]))} per case"))
-    cont = a.case("containment_activations")
-    if np.any((cont > 0) & done):
-        notes.append(("warn", f"side containment was active (SPEC deviation, counted): {cases(cont > 0)}; "
-                              f"max {int(np.max(cont[done]))} sub-particle steps"))
-    if ids.size:
-        tun = a.case("max_tunnelling")
+    cont = column("containment_activations")
+    if cont is not None and np.any((cont > 0) & done):
+        notes.append(("warn", f"side containment was active (a deviation from the paper, docs/MODEL.md §3, "
+                              f"counted): {cases(cont > 0)}; max {int(np.max(cont[done]))} sub-particle steps"))
+    tun, mean_tun, wall = column("max_tunnelling"), column("mean_tunnelling"), column("wall_s")
+    if ids.size and tun is not None and mean_tun is not None:
         notes.append(("", f"ring discs tunnelled into a foreign centre disc: max {int(np.max(tun[done]))} "
-                          f"(mean over strobes up to {np.nanmax(a.case('mean_tunnelling')[done]):.1f}); "
-                          "100–160 of 800 is normal at ω = 3 (SPEC 7.3)"))
-        wall = a.case("wall_s")[done]
-        notes.append(("", f"wall time per done case: {np.nanmin(wall):.1f}–{np.nanmax(wall):.1f} s, "
-                          f"total {np.nansum(wall):.0f} s"))
+                          f"(mean over strobes up to {np.nanmax(mean_tun[done]):.1f}); "
+                          "100–160 of 800 is normal at ω = 3 (docs/MODEL.md §7.3)"))
+    if ids.size and wall is not None:
+        notes.append(("", f"wall time per done case: {np.nanmin(wall[done]):.1f}–{np.nanmax(wall[done]):.1f} s, "
+                          f"total {np.nansum(wall[done]):.0f} s"))
     return notes
 
 
@@ -118,7 +125,7 @@ def build(a: va.Archive, out_dir: str) -> dict:
     def save(fig, name, caption):
         path = os.path.join(out_dir, name)
         fig.savefig(path)
-        d = va.describe_figure(fig, path)
+        d = describe_figure(fig, path)
         d["caption"] = caption
         d["name"] = name
         figures.append(d)
@@ -131,9 +138,7 @@ def build(a: va.Archive, out_dir: str) -> dict:
             errors.append(f"{label}: {type(e).__name__}: {e}")
             traceback.print_exc(file=sys.stderr)
 
-    attempt("Δz figure", lambda: save(plot_delta_z.make_figure(a), "delta_z.png",
-                                      "Δz = z_i − z_o against the tube width Dc, one panel per Γ, one marker per ω "
-                                      "(◇ ω=3, + ω=4, □ ω=5 as in the paper); bars: sem over the done replicas."))
+    attempt("Δz figure", lambda: save(plot_delta_z.make_figure(a), "delta_z.png", plot_delta_z.caption(a)))
 
     def flows():
         for suffix, fig in plot_flow.make_figures(a):
@@ -259,33 +264,30 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
     p.append("<h3>Campaign file</h3>")
     p.append(f"<pre>{esc(prov.get('campaign_text', '') or '(none: a single run)')}</pre>")
     p.append(f"<details><summary>Base scene file</summary><pre>{esc(prov.get('scene_text', ''))}</pre></details>")
-    p.append(f"<p style='color:#777;font-size:0.8em'>generated {esc(when(time.time()))} by tools/report.py</p>")
+    p.append(f"<p style='color:#777;font-size:0.8em'>generated {esc(when(time.time()))} by vibrobed-report {esc(__version__)}</p>")
     p.append("</body></html>")
     return "\n".join(p)
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="HTML report of a vibrobed archive (DIR/index.html + PNGs).")
+def main(argv=None, prog: str | None = None) -> int:
+    p = argparse.ArgumentParser(prog=prog, description="HTML report of a vibrobed archive (DIR/index.html + PNGs).")
     p.add_argument("archive", help="vibrobed archive (.h5)")
     p.add_argument("--out", default=None, help="output directory (default: ARCHIVE without .h5 + _report)")
     p.add_argument("--describe", action="store_true", help="print a JSON description of the report on stdout")
     args = p.parse_args(argv)
-    a = va.open_or_exit(args.archive)
+    a = cli.open_or_exit(args.archive)
     out = args.out or os.path.splitext(args.archive)[0] + "_report"
     if os.path.exists(out) and not os.path.isdir(out):
-        va.fail(f"'{out}' exists and is not a directory")
+        a.close()
+        cli.fail(f"'{out}' exists and is not a directory")
     with a:
         try:
             result = build(a, out)
         except OSError as e:
-            va.fail(f"cannot write the report to '{out}': {e.strerror or e}")
+            cli.fail(f"cannot write the report to '{out}': {e.strerror or e}", code=1)
     if args.describe:
-        va.print_description(result["figures"], html=result["html"], errors=result["errors"],
-                             partial=result["partial"], banner=result["banner"])
+        print_description(result["figures"], html=result["html"], errors=result["errors"],
+                          partial=result["partial"], banner=result["banner"])
     else:
         print(result["html"])
     return 1 if result["errors"] else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,10 +1,9 @@
-#!/usr/bin/python3
 """The paper's snapshot figure: one frame of one case, every grain drawn as
 its sub-particles (Pöschel grains: centre disc Rc = 3 and four ring discs
 Rr = 0.5), the vessel and tube sub-particles (Rv = 1.5), and a segment on
 each grain showing its instantaneous velocity (mean of its sub-particles).
 
-    tools/plot_snapshot.py ARCHIVE [--case N] [--frame K] [--out FILE.png] [--describe]
+    vibrobed-plot snapshot ARCHIVE [--case N] [--frame K] [--out FILE.png] [--describe]
 
 Default: the first done case with snapshots, its last frame. Lab frame; the
 vessel is drawn displaced by snapshot_vessel_z, the tube static.
@@ -14,12 +13,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vibrobed_archive as va  # noqa: E402
+from .. import archive as va
+from .. import cli
+from .common import save_figures, setup_matplotlib
 
 
 def vessel_discs(geo: va.Geometry, vessel_z: float):
@@ -76,7 +75,7 @@ def pick(a: va.Archive, case: int | None, frame: int | None) -> tuple[int, int]:
 
 
 def make_figure(a: va.Archive, case: int, frame: int, velocity_scale: float | None = None):
-    plt = va.setup_matplotlib()
+    plt = setup_matplotlib()
     from matplotlib.collections import EllipseCollection, LineCollection
     from matplotlib.lines import Line2D
 
@@ -168,8 +167,8 @@ def make_figure(a: va.Archive, case: int, frame: int, velocity_scale: float | No
     return fig
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="One snapshot frame: grains as discs, vessel, tube, velocity segments.")
+def main(argv=None, prog: str | None = None) -> int:
+    p = argparse.ArgumentParser(prog=prog, description="One snapshot frame: grains as discs, vessel, tube, velocity segments.")
     p.add_argument("archive", help="vibrobed archive (.h5) with snapshots")
     p.add_argument("--case", type=int, default=None, help="case id (default: first done case with snapshots)")
     p.add_argument("--frame", type=int, default=None, help="frame index, negative from the end (default: last)")
@@ -178,17 +177,14 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="output PNG (default: ARCHIVE without .h5 + _snapshot.png)")
     p.add_argument("--describe", action="store_true", help="print a JSON description of the figure on stdout")
     args = p.parse_args(argv)
-    a = va.open_or_exit(args.archive)
+    a = cli.open_or_exit(args.archive)
     out = args.out or os.path.splitext(args.archive)[0] + "_snapshot.png"
     with a:
         try:
             case, frame = pick(a, args.case, args.frame)
         except va.ArchiveError as e:
-            va.fail(str(e))
+            cli.fail(str(e))
         fig = make_figure(a, case, frame, args.velocity_scale)
-        va.save_figures([(out, fig)], args.describe, partial=a.partial, case=case, frame=frame)
+        save_figures([(out, fig)], args.describe, partial=a.partial, case=case, frame=frame)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,12 +1,13 @@
-#!/usr/bin/python3
 """The paper's flow figure (Maeno 1995, "Flow patterns and its strength (I)"):
 the convective flow field J = (flow_jx, flow_jz) per cell, averaged over the
 done replicas, as arrows in the vessel frame, with the vessel and tube outline
 and the convection strength I (mean ± sem over replicas) in each panel title.
-One figure per tube width Dc, a grid of (Γ, ω) panels in each (columns Γ,
-rows ω, like the paper's panels (a)–(i)).
+One figure per tube width Dc; in each a grid of panels, columns and rows by
+two of the other swept keys (the paper's grid: columns Γ, rows ω, its panels
+(a)–(i); a grains.count × contact.gamma campaign: columns grains.count, rows
+contact.gamma), further swept keys side by side.
 
-    tools/plot_flow.py ARCHIVE [--out PREFIX] [--describe]
+    vibrobed-plot flow ARCHIVE [--out PREFIX] [--describe]
 
 writes PREFIX_dc30.png, PREFIX_dc24.png, ... (PREFIX_notube.png without a tube).
 """
@@ -14,19 +15,18 @@ writes PREFIX_dc30.png, PREFIX_dc24.png, ... (PREFIX_notube.png without a tube).
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import textwrap
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vibrobed_archive as va  # noqa: E402
+from .. import cli
+from ..archive import Archive, Geometry, format_mean_sem, format_number
+from .common import PAPER_KEYS, axis_label, output_prefix, point_values, save_figures, setup_matplotlib, value_text
 
-CELL = 6.0  # flow cell size, 2 Rc (SPEC 7.2)
+CELL = 6.0  # flow cell size, 2 Rc (docs/MODEL.md §7.2)
 
 
-def mean_flow(a: va.Archive, g: int):
+def mean_flow(a: Archive, g: int):
     """Mean (jx, jz) over the done replicas of grid point g with a finite
     field, and the number used; None if there is none."""
     jx, jz, n = None, None, 0
@@ -43,7 +43,7 @@ def mean_flow(a: va.Archive, g: int):
     return jx / n, jz / n, n
 
 
-def draw_vessel(ax, geo: va.Geometry, top: float) -> None:
+def draw_vessel(ax, geo: Geometry, top: float) -> None:
     """Vessel (side walls and bottom, centre lines) and tube columns."""
     kw = dict(color="0.35", lw=2.0, solid_capstyle="butt", zorder=1)
     ax.plot([0, 0, geo.width, geo.width], [geo.height, 0, 0, geo.height], **kw)
@@ -52,28 +52,47 @@ def draw_vessel(ax, geo: va.Geometry, top: float) -> None:
             ax.plot([x, x], [geo.hs, geo.hs + geo.hc], color="tab:red", lw=2.0, alpha=0.7, zorder=1)
 
 
-def flow_groups(a: va.Archive) -> dict:
-    """{dc (NaN: no tube): {(gamma, omega): [grid points]}} over grid points with done cases."""
-    drive = a.grid_drive()
+def panel_keys(a: Archive) -> tuple[str, str]:
+    """(column key, row key) of the panels in each Dc figure: Γ and ω when
+    swept or not at all, else the first two swept keys other than Dc (Γ or ω
+    fill in for a missing one)."""
+    swept = [k for k in a.axes if k != "tube.dc"]
+    others = [k for k in swept if k not in PAPER_KEYS]
+    cols = [k for k in swept if k in ("drive.gamma", "drive.omega")] + others
+    picked = []
+    for k in cols + ["drive.gamma", "drive.omega"]:
+        if k not in picked:
+            picked.append(k)
+    col, row = picked[0], picked[1]
+    if "drive.omega" == col and "drive.gamma" == row:  # the paper's orientation
+        col, row = row, col
+    return col, row
+
+
+def flow_groups(a: Archive) -> dict:
+    """{dc (NaN: no tube): {(column value, row value): [grid points]}} over all grid points."""
+    vals = point_values(a)
+    col, row = panel_keys(a)
     groups: dict = {}
     for g in range(a.grid_points):
-        dc = float(drive["dc"][g])
+        dc = float(vals["tube.dc"][g])
         key = round(dc, 9) if np.isfinite(dc) else float("nan")
-        groups.setdefault(key, {}).setdefault((float(drive["gamma"][g]), float(drive["omega"][g])), []).append(g)
+        groups.setdefault(key, {}).setdefault((float(vals[col][g]), float(vals[row][g])), []).append(g)
     return groups
 
 
-def make_figures(a: va.Archive) -> list[tuple[str, object]]:
+def make_figures(a: Archive) -> list[tuple[str, object]]:
     """[(suffix, figure)], one per Dc."""
-    plt = va.setup_matplotlib()
+    plt = setup_matplotlib()
+    col_key, row_key = panel_keys(a)
     agg = a.aggregates()
     wp = a.case("window_periods")
     figures = []
     groups = flow_groups(a)
     for dc in sorted(groups, key=lambda d: (np.isnan(d), -d if not np.isnan(d) else 0)):
         panels = groups[dc]
-        gammas = sorted({k[0] for k in panels})
-        omegas = sorted({k[1] for k in panels})
+        gammas = sorted({k[0] for k in panels})  # column values
+        omegas = sorted({k[1] for k in panels})  # row values
         # Fields first, for a common arrow scale within the figure.
         fields = {}
         for key, gs in panels.items():
@@ -109,7 +128,7 @@ def make_figures(a: va.Archive) -> list[tuple[str, object]]:
                     geo = a.geometry(int(cases[0])) if cases.size else geo0
                     draw_vessel(ax, geo, top)
                     f = fields[g]
-                    label = f"Γ={va.format_number(gamma)}, ω={va.format_number(w)}"
+                    label = f"{value_text(col_key, gamma)}, {value_text(row_key, w)}"
                     if extra > 1:
                         label = a.grid_label(g)
                     done = a.cases_of(g)
@@ -130,7 +149,7 @@ def make_figures(a: va.Archive) -> list[tuple[str, object]]:
                     m, s, k = agg["I_mean"][g], agg["I_sem"][g], agg["I_n"][g]
                     wins = sorted({int(v) for v in wp[done] if v > 0})
                     win = f", {wins[0]} periods" if len(wins) == 1 else ""
-                    title = f"{label}\nI = {va.format_mean_sem(m, s, int(k), digits=4)}{win}"
+                    title = f"{label}\nI = {format_mean_sem(m, s, int(k), digits=4)}{win}"
                     if a.partial:
                         title += " — partial"
                     ax.set_title(title)
@@ -143,9 +162,11 @@ def make_figures(a: va.Archive) -> list[tuple[str, object]]:
         vis = [ax for ax in axes.ravel() if ax.get_visible() and ax.collections]
         if vis:
             q = vis[0].collections[0]
-            vis[0].quiverkey(q, 0.03, 0.12 / fig.get_figheight(), ref, f"{va.format_number(ref, 2)} grains (net crossings)",
+            vis[0].quiverkey(q, 0.03, 0.12 / fig.get_figheight(), ref, f"{format_number(ref, 2)} grains (net crossings)",
                              labelpos="E", coordinates="figure", fontproperties={"size": 7.5})
-        dctext = f"Dc = {va.format_number(dc)}" if not np.isnan(dc) else "no tube"
+        dctext = f"Dc = {format_number(dc)}" if not np.isnan(dc) else "no tube"
+        if col_key != "drive.gamma" or row_key != "drive.omega":
+            dctext += f"; columns {axis_label(col_key)}, rows {axis_label(row_key)}"
         sup = f"Flow field, {dctext} — campaign '{a.campaign_name}'"
         if a.partial:
             sup += f" — {a.partial_label()}"
@@ -156,25 +177,22 @@ def make_figures(a: va.Archive) -> list[tuple[str, object]]:
         fig.text(0.5, 0.32 / fig.get_figheight(), textwrap.fill(note, int(fig.get_figwidth() * 15)), ha="center", va="bottom",
                  fontsize=6.5, color="0.35")
         fig.tight_layout(rect=(0, 0.85 / fig.get_figheight(), 1, 1 - 0.35 / fig.get_figheight()))
-        suffix = f"dc{va.format_number(dc)}".replace(".", "p") if not np.isnan(dc) else "notube"
+        suffix = f"dc{format_number(dc)}".replace(".", "p") if not np.isnan(dc) else "notube"
         figures.append((suffix, fig))
     return figures
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="Flow-field arrows and I per (Γ, ω) panel, one figure per Dc.")
+def main(argv=None, prog: str | None = None) -> int:
+    p = argparse.ArgumentParser(prog=prog, description="Flow-field arrows and I per panel, one figure per Dc.")
     p.add_argument("archive", help="vibrobed archive (.h5)")
     p.add_argument("--out", default=None, help="output prefix (default: ARCHIVE without .h5 + _flow); "
                                                "writes PREFIX_dcNN.png")
     p.add_argument("--describe", action="store_true", help="print a JSON description of the figures on stdout")
     args = p.parse_args(argv)
-    a = va.open_or_exit(args.archive)
-    prefix = va.output_prefix(args.out, args.archive, "_flow")
+    a = cli.open_or_exit(args.archive)
+    prefix = output_prefix(args.out, args.archive, "_flow")
     with a:
-        va.save_figures(((f"{prefix}_{suffix}.png", fig) for suffix, fig in make_figures(a)), args.describe,
-                        partial=a.partial)
+        col, row = panel_keys(a)
+        save_figures(((f"{prefix}_{suffix}.png", fig) for suffix, fig in make_figures(a)), args.describe,
+                     partial=a.partial, columns=col, rows=row)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

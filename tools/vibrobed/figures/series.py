@@ -1,10 +1,9 @@
-#!/usr/bin/python3
 """Stroboscopic time series of every case: the surface levels z_i (inside the
 tube) and z_o (outside), and Δz = z_i − z_o, small multiples with one row per
 grid point and one column per replica. The transient before the measurement
 window is shaded; the dashed line is the window mean delta_z_mean.
 
-    tools/plot_series.py ARCHIVE [--out PREFIX] [--rows N] [--describe]
+    vibrobed-plot series ARCHIVE [--out PREFIX] [--rows N] [--describe]
 
 writes PREFIX_p1.png, PREFIX_p2.png, ... (N grid points per page, default 6).
 Cases that are not done are left empty with their status.
@@ -15,18 +14,18 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vibrobed_archive as va  # noqa: E402
+from .. import archive as va
+from .. import cli
+from .common import output_prefix, save_figures, setup_matplotlib
 
 MAX_COLUMNS = 8
 
 
 def make_figures(a: va.Archive, rows_per_page: int = 6) -> list[object]:
-    plt = va.setup_matplotlib()
+    plt = setup_matplotlib()
     from matplotlib.lines import Line2D
 
     status = a.status
@@ -133,8 +132,8 @@ def make_figures(a: va.Archive, rows_per_page: int = 6) -> list[object]:
     return figures
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="z_i, z_o and Δz time series of every case (small multiples).")
+def main(argv=None, prog: str | None = None) -> int:
+    p = argparse.ArgumentParser(prog=prog, description="z_i, z_o and Δz time series of every case (small multiples).")
     p.add_argument("archive", help="vibrobed archive (.h5)")
     p.add_argument("--out", default=None, help="output prefix (default: ARCHIVE without .h5 + _series); "
                                                "writes PREFIX_p1.png, ...")
@@ -143,13 +142,10 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.rows < 1:
         p.error("--rows must be >= 1")
-    a = va.open_or_exit(args.archive)
-    prefix = va.output_prefix(args.out, args.archive, "_series")
+    a = cli.open_or_exit(args.archive)
+    prefix = output_prefix(args.out, args.archive, "_series")
     with a:
-        va.save_figures(((f"{prefix}_p{k + 1}.png", fig) for k, fig in enumerate(make_figures(a, args.rows))),
+        save_figures(((f"{prefix}_p{k + 1}.png", fig) for k, fig in enumerate(make_figures(a, args.rows))),
                         args.describe, partial=a.partial)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Discrete-event simulator of the vibrobed campaign scheduler.
 
 One master rank hands cases to P - 1 workers, longest expected cost first; a
@@ -10,8 +9,8 @@ t_write per case (1 = every write serialised: the pessimistic shared-file case).
 Case costs are drawn from a measured archive (its cases/wall_s, resampled) or a
 log-normal. Prints the efficiency sum(cost) / (P x makespan) and what limits it.
 
-  tools/sched_sim.py --archive out/quick.h5
-  tools/sched_sim.py --mean-cost 3 --t-master 20e-6 --t-write 2e-3
+  python3 -m vibrobed.studies.sched_sim --archive out/quick.h5
+  python3 -m vibrobed.studies.sched_sim --mean-cost 3 --t-master 20e-6 --t-write 2e-3
 """
 import argparse
 import heapq
@@ -60,8 +59,8 @@ def simulate(costs, ranks, t_master, latency, t_write, fs_servers, longest_first
     return float(np.sum(costs)) / (ranks * makespan), makespan
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.sched_sim", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--archive", help="take case costs from this archive's cases/wall_s")
     ap.add_argument("--mean-cost", type=float, default=3.0, help="mean case cost in s (log-normal)")
     ap.add_argument("--cost-spread", type=float, default=0.5, help="log-normal sigma")
@@ -72,7 +71,7 @@ def main():
     ap.add_argument("--ranks", type=int, nargs="+", default=[64, 256, 1024, 4096])
     ap.add_argument("--cases", type=int, nargs="+", default=[1000, 10000, 100000, 1000000])
     ap.add_argument("--seed", type=int, default=1)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
 
     rng = np.random.default_rng(args.seed)
     measured = None

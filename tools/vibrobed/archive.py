@@ -1,27 +1,25 @@
-#!/usr/bin/python3
 """Reader for vibrobed campaign archives (HDF5, schema version 1).
 
 The archive layout is defined by src/archive/schema.cpp (datasets) and
 src/archive/archive.cpp (root attributes); docs/ARCHIVE.md describes it for
-users. This module reads only what the schema documents:
+users. This module reads only what the schema documents, plus any further
+per-case column a newer vibrobed adds (see `Archive.to_pandas`):
 
-    >>> from vibrobed_archive import open_archive
-    >>> with open_archive("quick.h5") as a:
+    >>> import vibrobed
+    >>> with vibrobed.open("quick.h5") as a:
     ...     print(a.axes, a.counts, a.partial)
     ...     dz = a.case("delta_z_mean")          # /cases/delta_z_mean, [cases]
     ...     agg = a.aggregates()                 # per grid point, mean/sem/n
+    ...     df = a.to_pandas()                   # one row per case, a column per axis key
+    ...     ds = a.to_xarray()                   # dims: the axis keys and "replica"
 
-It also holds the small helpers the plotting tools share (error exit, partial
-labels, figure descriptions for --describe). Needs Debian's python3-h5py and
-numpy; matplotlib only for the figure helpers.
+Needs h5py and numpy; pandas and xarray only for to_pandas/to_xarray.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -208,8 +206,8 @@ def format_mean_sem(mean: float, sem: float, n: int | None = None, digits: int =
 
 @dataclass
 class Geometry:
-    """Vessel and tube geometry of one case (SPEC section 3), from the scene
-    text, the campaign's [set] and the case's axis values; SPEC defaults else."""
+    """Vessel and tube geometry of one case (docs/MODEL.md §3), from the scene
+    text, the campaign's [set] and the case's axis values; the model's defaults else."""
     width: float = 90.0        # Dv, side-wall centre lines at x = 0 and width
     height: float = 135.0      # Hv, top side-wall sub-particle
     wall_radius: float = 1.5   # Rv
@@ -340,7 +338,7 @@ class Archive:
     def read(self, name: str) -> np.ndarray:
         """A documented dataset, whole (e.g. 'cases/I', 'aggregates/done');
         fixed-length string datasets come back as lists of str."""
-        if name not in SCHEMA and name not in PROVENANCE_TEXTS:
+        if name not in SCHEMA and name not in PROVENANCE_TEXTS and not self._is_dataset(name):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name in self._cache:
             return self._cache[name]
@@ -356,6 +354,13 @@ class Archive:
         self._cache[name] = value
         return value
 
+    def _is_dataset(self, name: str) -> bool:
+        """True for a dataset in the file that the schema above does not list
+        (a column added by a newer vibrobed of the same schema version)."""
+        import h5py
+
+        return name in self.h5 and isinstance(self.h5.get(name), h5py.Dataset)
+
     def case(self, column: str) -> np.ndarray:
         """A per-case dataset by its short name: case('I') is /cases/I."""
         return self.read(column if column.startswith("cases/") else "cases/" + column)
@@ -366,7 +371,7 @@ class Archive:
         name = column if column.startswith("cases/") else "cases/" + column
         if name in self._cache:
             return self._cache[name][case_id]
-        if name not in SCHEMA:
+        if name not in SCHEMA and not self._is_dataset(name):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name not in self.h5:
             if name in SNAPSHOT_DATASETS:
@@ -617,85 +622,29 @@ class Archive:
         return geo
 
 
+    # -- tables ---------------------------------------------------------
+    def to_pandas(self, done_only: bool = False):
+        """The cases as a pandas DataFrame (vibrobed.frames.cases_frame)."""
+        from .frames import cases_frame
+
+        return cases_frame(self, done_only=done_only)
+
+    def to_xarray(self, done_only: bool = True):
+        """The cases as an xarray Dataset with the axis keys and "replica" as
+        dimensions (vibrobed.frames.cases_dataset)."""
+        from .frames import cases_dataset
+
+        return cases_dataset(self, done_only=done_only)
+
+    def grid_frame(self):
+        """One row per grid point: axis values, Γ/ω/Dc and the aggregates
+        (vibrobed.frames.grid_frame)."""
+        from .frames import grid_frame
+
+        return grid_frame(self)
+
+
 def open_archive(path: str) -> Archive:
+    """Opens a vibrobed archive read-only (raises ArchiveError with a one-line
+    message when it is missing, not HDF5, not an archive or too new)."""
     return Archive(path)
-
-
-# -- helpers shared by the command-line tools --------------------------------
-
-def fail(message: str, code: int = 2):
-    """Print a one-line error and exit (2: missing or bad input)."""
-    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "vibrobed"
-    print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
-    sys.exit(code)
-
-
-def open_or_exit(path: str) -> Archive:
-    try:
-        return Archive(path)
-    except ArchiveError as e:
-        fail(str(e))
-
-
-def setup_matplotlib():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 110, "font.size": 9, "axes.titlesize": 9,
-                         "axes.labelsize": 9, "legend.fontsize": 8})
-    return plt
-
-
-def describe_figure(fig, path: str | None = None) -> dict:
-    """A JSON-able description of a figure: suptitle, and for each panel its
-    title, axis labels, legend entries and artist counts (for tests and --describe)."""
-    sup = fig._suptitle.get_text() if getattr(fig, "_suptitle", None) is not None else ""
-    panels = []
-    for ax in fig.axes:
-        if not ax.get_visible() or ax.get_label() == "<colorbar>":
-            continue
-        legend = ax.get_legend()
-        panels.append({
-            "title": " | ".join(t for t in (ax.get_title("left"), ax.get_title(), ax.get_title("right")) if t),
-            "xlabel": ax.get_xlabel(),
-            "ylabel": ax.get_ylabel(),
-            "lines": len(ax.lines),
-            "collections": len(ax.collections),
-            "patches": len(ax.patches),
-            "containers": len(ax.containers),
-            "texts": [t.get_text() for t in ax.texts],
-            "legend": [t.get_text() for t in legend.get_texts()] if legend else [],
-            "quivers": sum(1 for c in ax.collections if type(c).__name__ == "Quiver"),
-        })
-    return {"file": path, "suptitle": sup, "panels": panels,
-            "texts": [t.get_text() for t in fig.texts]}
-
-
-def print_description(figures: list[dict], **extra) -> None:
-    doc = {"figures": figures}
-    doc.update(extra)
-    print(json.dumps(doc, indent=1, ensure_ascii=False))
-
-
-def output_prefix(out: str | None, archive_path: str, suffix: str) -> str:
-    """--out without its .png, or ARCHIVE without .h5 + suffix."""
-    prefix = out or os.path.splitext(archive_path)[0] + suffix
-    return prefix[:-4] if prefix.endswith(".png") else prefix
-
-
-def save_figures(figures, describe: bool, **extra) -> None:
-    """Saves each (path, figure) (exit 1 with a message if one cannot be
-    written), then prints the paths, or with `describe` the JSON description
-    with `extra` (the plotting tools' --describe)."""
-    descs = []
-    for path, fig in figures:
-        try:
-            fig.savefig(path)
-        except OSError as e:
-            fail(f"cannot write '{path}': {e.strerror or e}")
-        descs.append(describe_figure(fig, path))
-    if describe:
-        print_description(descs, **extra)
-    else:
-        for d in descs:
-            print(d["file"])
