@@ -60,3 +60,22 @@ if(VIBROBED_BUILD_TESTS)
   add_subdirectory(tests)
   add_subdirectory(bench)
 endif()
+
+# Installation (GNUInstallDirs): the executable, man page and bash completion
+# (src/app/CMakeLists.txt), the core library and headers (src/core), the scenes
+# and campaigns, the docs, and a CMake package: find_package(vibrobed) gives
+# vibrobed::core. Try it: cmake --install build --prefix /tmp/vb (tests/downstream).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(VIBROBED_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/vibrobed)
+install(EXPORT vibrobedTargets NAMESPACE vibrobed:: DESTINATION ${VIBROBED_CMAKE_DIR})
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/vibrobedConfig.cmake
+     "# vibrobed ${PROJECT_VERSION}: the serial DEM core as vibrobed::core (no MPI or HDF5).\n"
+     "include(\${CMAKE_CURRENT_LIST_DIR}/vibrobedTargets.cmake)\n")
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vibrobedConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vibrobedConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/vibrobedConfigVersion.cmake
+        DESTINATION ${VIBROBED_CMAKE_DIR})
+install(DIRECTORY campaigns/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vibrobed/campaigns)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -44,3 +44,24 @@ if(NOT VIBROBED_CORE_ONLY)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/physics-regression)
   set_tests_properties(long.physics_regression PROPERTIES LABELS "long" TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()
+
+# Installation: what `cmake --install` puts in a prefix (and that the installed
+# executable, man page and bash completion work), and a downstream project that
+# find_package()s the installed vibrobed and links vibrobed::core (tests/downstream).
+# Not in sanitizer builds: a downstream link would need the sanitizer runtime.
+if(NOT VIBROBED_CORE_ONLY AND NOT VIBROBED_SANITIZE)
+  include(GNUInstallDirs)
+  foreach(_mode tree downstream)
+    set(_name install_tree)
+    if(_mode STREQUAL "downstream")
+      set(_name downstream_find_package)
+    endif()
+    add_test(NAME ${_name}
+             COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${_name} -DMODE=${_mode}
+                     -DBINDIR=${CMAKE_INSTALL_BINDIR} -DMANDIR=${CMAKE_INSTALL_MANDIR} -DDATADIR=${CMAKE_INSTALL_DATADIR}
+                     -DINCLUDEDIR=${CMAKE_INSTALL_INCLUDEDIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check_install.cmake)
+    set_tests_properties(${_name} PROPERTIES LABELS "install" TIMEOUT 600)
+  endforeach()
+endif()
