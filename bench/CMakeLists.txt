@@ -10,7 +10,7 @@ target_link_libraries(step_profile PRIVATE vibrobed_core)
 target_compile_options(step_profile PRIVATE -O2)
 
 # Work-precision study: errors against analytic and converged references as
-# functions of dt, integrator and neighbour skin (docs/ACCURACY.md, tools/accuracy.py).
+# functions of dt, integrator and neighbour skin (docs/ACCURACY.md, python3 -m vibrobed.studies.accuracy).
 add_executable(accuracy accuracy.cpp)
 target_link_libraries(accuracy PRIVATE vibrobed_core)
 target_compile_options(accuracy PRIVATE -O2)

@@ -1,5 +1,5 @@
 // Work-precision measurements of the serial core: what accuracy costs in time
-// (docs/ACCURACY.md; tools/accuracy.py drives it and plots the result).
+// (docs/ACCURACY.md; python3 -m vibrobed.studies.accuracy drives it and plots the result).
 //
 //   build/bench/accuracy contacts   [--dts LIST]
 //   build/bench/accuracy trajectory [--dts LIST] [--periods P] [--warm P] [--ref-factor F]

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages vibrobed needs that are missing. Idempotent:
 # nothing is downloaded when everything is there. Needs root (or sudo).
+# (chromium: the browser check of the HTML report; python3-venv: the test of
+# the installed Python package. tools/install_python.sh installs that package.)
 set -euo pipefail
 
 packages=(
@@ -11,8 +13,8 @@ packages=(
   libhdf5-openmpi-dev hdf5-tools
   libspdlog-dev nlohmann-json3-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-pytest
-  python3-pandas python3-xarray python3-setuptools python3-pip
-  clang-tidy help2man
+  python3-pandas python3-xarray python3-setuptools python3-pip python3-venv
+  clang-tidy help2man chromium
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

@@ -4,6 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install_deps.sh
+tools/install_python.sh   # the vibrobed Python package (vibrobed-report, vibrobed-plot) for /usr/bin/python3
 tools/build.sh
 source tools/env.sh
 mkdir -p out
@@ -13,7 +14,5 @@ echo "quickstart: mpirun -n $ranks build/src/app/vibrobed sweep campaigns/quick.
 code=0
 mpirun -n "$ranks" build/src/app/vibrobed sweep campaigns/quick.toml --out "$archive" || code=$?
 build/src/app/vibrobed status "$archive"
-if [[ -x tools/report.py ]]; then
-  /usr/bin/python3 tools/report.py "$archive" --out "${archive%.h5}-report" || true
-fi
+/usr/bin/python3 -m vibrobed report "$archive" --out "${archive%.h5}-report" || true  # = vibrobed-report
 exit "$code"

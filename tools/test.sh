@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install_deps.sh --with-slurm
+tools/install_python.sh  # what users get; the tests themselves use the package from this tree
 source tools/env.sh
 jobs=$(nproc)
 
