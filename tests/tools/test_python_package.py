@@ -83,6 +83,9 @@ def test_console_script_errors(venv, tmp_path):
     assert p.returncode == 2 and "vibrobed-plot: error: unknown plot kind 'histogram'" in p.stderr
     p = sh([plot], cwd=tmp_path)
     assert p.returncode == 2 and p.stderr.startswith("usage: vibrobed-plot {delta-z,flow,series,snapshot}")
+    for script in ("vibrobed-report", "vibrobed-plot"):
+        p = sh([venv / "bin" / script, "--version"], cwd=tmp_path)
+        assert p.returncode == 0 and p.stdout == f"{script} 0.1.0\n", (p.stdout, p.stderr)
     p = sh([venv / "bin" / "vibrobed-report", tmp_path / "missing.h5"], cwd=tmp_path)
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1 and lines[0].startswith("vibrobed-report: error: ")

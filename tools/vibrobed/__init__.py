@@ -11,8 +11,17 @@ vibrobed.report; console scripts vibrobed-report and vibrobed-plot. Studies
 of the code itself (accuracy, scheduler model): vibrobed.studies.
 """
 
-from .archive import (DONE, FAILED, PENDING, RUNNING, STATUS_NAMES, Archive, ArchiveError, Geometry,
-                      open_archive)
+try:
+    from .archive import (DONE, FAILED, PENDING, RUNNING, STATUS_NAMES, Archive, ArchiveError, Geometry,
+                          open_archive)
+except ModuleNotFoundError as _e:  # this interpreter lacks a dependency: say which, and where to get it
+    if _e.name not in ("numpy", "h5py"):
+        raise
+    import sys as _sys
+
+    raise ModuleNotFoundError(f"vibrobed needs {_e.name}, which {_sys.executable} does not have: use Debian's "
+                              f"/usr/bin/python3 (apt install python3-{_e.name}; tools/install_deps.sh) or "
+                              f"pip install {_e.name} for this interpreter", name=_e.name) from None
 
 __version__ = "0.1.0"  # the C++ project's version (CMakeLists.txt)
 

@@ -55,6 +55,11 @@ def plot_main(argv=None) -> int:
     for kind, (_, aliases) in PLOT_KINDS.items():
         kinds.update({alias: kind for alias in aliases})
     usage = f"usage: {PROG} {{{','.join(PLOT_KINDS)}}} ARCHIVE [options] (--help after the kind for its options)"
+    if argv and argv[0] == "--version":
+        from . import __version__
+
+        print(f"{PROG} {__version__}")
+        return 0
     if not argv or argv[0] in ("-h", "--help"):
         stream = sys.stdout if argv else sys.stderr
         print(usage, file=stream)

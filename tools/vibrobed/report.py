@@ -274,6 +274,7 @@ def main(argv=None, prog: str | None = None) -> int:
     p.add_argument("archive", help="vibrobed archive (.h5)")
     p.add_argument("--out", default=None, help="output directory (default: ARCHIVE without .h5 + _report)")
     p.add_argument("--describe", action="store_true", help="print a JSON description of the report on stdout")
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     args = p.parse_args(argv)
     a = cli.open_or_exit(args.archive)
     out = args.out or os.path.splitext(args.archive)[0] + "_report"
