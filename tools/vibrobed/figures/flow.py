@@ -165,9 +165,9 @@ def make_figures(a: Archive) -> list[tuple[str, object]]:
             vis[0].quiverkey(q, 0.03, 0.12 / fig.get_figheight(), ref, f"{format_number(ref, 2)} grains (net crossings)",
                              labelpos="E", coordinates="figure", fontproperties={"size": 7.5})
         dctext = f"Dc = {format_number(dc)}" if not np.isnan(dc) else "no tube"
-        if col_key != "drive.gamma" or row_key != "drive.omega":
-            dctext += f"; columns {axis_label(col_key)}, rows {axis_label(row_key)}"
         sup = f"Flow field, {dctext} — campaign '{a.campaign_name}'"
+        if col_key != "drive.gamma" or row_key != "drive.omega":
+            sup += f"\ncolumns {axis_label(col_key)}, rows {axis_label(row_key)}"
         if a.partial:
             sup += f" — {a.partial_label()}"
         fig.suptitle(sup, fontsize=10, color="firebrick" if a.partial else "black")
@@ -176,7 +176,8 @@ def make_figures(a: Archive) -> list[tuple[str, object]]:
                 "drawn at the mean vessel position)")
         fig.text(0.5, 0.32 / fig.get_figheight(), textwrap.fill(note, int(fig.get_figwidth() * 15)), ha="center", va="bottom",
                  fontsize=6.5, color="0.35")
-        fig.tight_layout(rect=(0, 0.85 / fig.get_figheight(), 1, 1 - 0.35 / fig.get_figheight()))
+        top_margin = 0.2 + 0.15 * (sup.count("\n") + 1)  # inches for the (wrapped) suptitle
+        fig.tight_layout(rect=(0, 0.85 / fig.get_figheight(), 1, 1 - top_margin / fig.get_figheight()))
         suffix = f"dc{format_number(dc)}".replace(".", "p") if not np.isnan(dc) else "notube"
         figures.append((suffix, fig))
     return figures
