@@ -36,9 +36,12 @@ def venv(tmp_path_factory) -> Path:
     env = root / "env"
     p = sh([PYTHON, "-m", "venv", "--system-site-packages", env], cwd=root)
     assert p.returncode == 0, p.stderr
+    before = sorted(TOOLS.iterdir())
     p = sh([TOOLS / "install_python.sh", env / "bin" / "python"], cwd=root, timeout=600)
     assert p.returncode == 0, f"install_python.sh failed:\n{p.stdout}\n{p.stderr}"
     assert "installing vibrobed" in p.stderr
+    # It builds from a copy: nothing (build/, *.egg-info) is left in the source tree.
+    assert sorted(TOOLS.iterdir()) == before
     return env
 
 
@@ -52,8 +55,6 @@ def test_installed_package_imports_outside_the_tree(venv, tmp_path):
     assert not Path(path).is_relative_to(ROOT)
     cmake = (ROOT / "CMakeLists.txt").read_text()
     assert re.search(rf"project\(vibrobed VERSION {re.escape(version)}\b", cmake), version
-    # The source tree's build leaves nothing behind (the installer builds from a copy).
-    assert not list(TOOLS.glob("*.egg-info")) and not (TOOLS / "build").exists()
 
 
 def test_install_is_idempotent(venv, tmp_path):
