@@ -3,7 +3,9 @@
 # vibrobed-report, vibrobed-plot) for Debian's python3, from this checkout,
 # without network: its dependencies (h5py, numpy, matplotlib, pandas, xarray)
 # and setuptools are Debian packages (tools/install_deps.sh).
-# Idempotent: nothing happens when the installed package equals the sources.
+# Idempotent: nothing happens when the installed package equals the sources
+# (the files of tools/vibrobed; after changing only tools/pyproject.toml, e.g. an
+# entry point, force it with: pip uninstall vibrobed, then run this again).
 #
 #   tools/install_python.sh [PYTHON]     # default /usr/bin/python3; a venv's python works too
 #
