@@ -11,10 +11,10 @@ import numpy as np
 
 from .. import cli
 from ..archive import AXIS_LABELS, Archive, format_number
+from ..frames import DRIVE_COLUMNS
 
 # The paper's three parameters: every archive has them per case (cases/gamma, omega, dc).
-PAPER_KEYS = ("drive.gamma", "drive.omega", "tube.dc")
-_PAPER_COLUMN = {"drive.gamma": "gamma", "drive.omega": "omega", "tube.dc": "dc"}
+PAPER_KEYS = tuple(DRIVE_COLUMNS)
 
 
 def axis_label(key: str) -> str:
@@ -41,7 +41,7 @@ def point_values(a: Archive) -> dict[str, np.ndarray]:
     drive = a.grid_drive()
     for key in PAPER_KEYS:
         if key not in out:
-            out[key] = np.asarray(drive[_PAPER_COLUMN[key]], dtype=float)
+            out[key] = np.asarray(drive[DRIVE_COLUMNS[key]], dtype=float)
     return out
 
 
