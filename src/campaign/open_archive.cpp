@@ -32,6 +32,12 @@ std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, cons
         campaign_text = probe.ReadString("provenance/campaign_text");
         scene_text = probe.ReadString("provenance/scene_text");
         campaign_name = probe.RootAttribute("campaign_name");
+        if (probe.layout().schema_version < archive::kSchemaVersion) {
+          error = "archive '" + path + "' has schema version " + std::to_string(probe.layout().schema_version) +
+                  ": its cases have position-based seeds, so this vibrobed (schema " +
+                  std::to_string(archive::kSchemaVersion) +
+                  ") does not continue it; read it with 'vibrobed status' or rerun the campaign (docs/ARCHIVE.md)";
+        }
       } catch (const std::exception& e) {
         error = e.what();
       }

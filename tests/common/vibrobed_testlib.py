@@ -70,19 +70,21 @@ VIBROBED = _binary()
 
 def grid_campaign_text(name, replicas, output=None, extra=""):
     """The test suites' campaign: Γ {5, 7} × Dc {30, 18} × `replicas`, 4 periods of
-    the paper scene with a short settle (cases of about a second); `extra` is appended."""
+    the paper scene with a short settle and no pre-shake (cases of about a second);
+    `extra` is appended. replicas=None leaves campaign.replicas out (adaptive campaigns)."""
     out = f'output = "{output}"\n' if output else ""
+    reps = f"replicas = {replicas}\n" if replicas is not None else ""
     return f"""[campaign]
 name = "{name}"
 scene = "{SCENE}"
-replicas = {replicas}
-seed = 20260101
+{reps}seed = 20260101
 {out}
 [set]
 "run.periods" = 4.0
 "run.transient_periods" = 1
 "init.drag_time" = 10.0
 "init.free_settle_time" = 5.0
+"init.preshake_periods" = 0
 
 [axes]
 "drive.gamma" = [5.0, 7.0]
