@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -278,7 +279,8 @@ double EstimatedCaseCost(const SceneDef& scene) {
   const double per_grain = scene.grains.shape == GrainShape::kPoeschel ? 5.0 : 1.0;
   const double dt = ActualDt(scene);
   const double run_time = scene.run.periods * DrivePeriod(scene);
-  const double settle_time = scene.init.drag_time + scene.init.free_settle_time;
+  const double settle_time = scene.init.drag_time + scene.init.free_settle_time +
+                             scene.init.preshake_periods * 2.0 * std::numbers::pi / scene.init.preshake_omega;
   return scene.grains.count * per_grain * (run_time + settle_time) / dt;
 }
 

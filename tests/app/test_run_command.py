@@ -9,7 +9,7 @@ import pytest
 
 from vibrobed_app_tests import DONE, EXIT_BAD_INPUT, SCENE, sha256, status_json, vibrobed
 
-SHORT = ["--set", "run.periods=3", "--set", "run.transient_periods=1", "--set", "init.drag_time=5",
+SHORT = ["--set", "run.periods=3", "--set", "run.transient_periods=1", "--set", "init.drag_time=5", "--set", "init.preshake_periods=0",
          "--set", "init.free_settle_time=2"]
 JSON_KEYS = {"status", "reason", "steps", "wall_s", "sub_particle_steps_per_s", "monitors", "final_kinetic_energy",
              "delta_z_mean", "delta_z_sem", "initial_delta_z", "I", "I_per_period"}

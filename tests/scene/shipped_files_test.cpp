@@ -117,12 +117,16 @@ TEST(ShippedScenes, DiscsScaleWithN) {
 TEST(ShippedCampaigns, Maeno1995IsThePapersGrid) {
   const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "maeno1995.toml");
   EXPECT_EQ(c.name, "maeno1995");
-  EXPECT_EQ(c.replicas, 8);
+  ASSERT_TRUE(c.adaptive.enabled);
+  EXPECT_EQ(c.adaptive.min_replicas, 8);  // delta z needs an ensemble of >= 8 seeds
+  EXPECT_GE(c.adaptive.max_replicas, c.adaptive.min_replicas);
   EXPECT_EQ(c.output, "maeno1995.h5");
-  ASSERT_EQ(c.axes.size(), 3U);
+  ASSERT_EQ(c.axes.size(), 4U);
   EXPECT_EQ(c.axes[0].key, "drive.gamma");
   EXPECT_EQ(c.axes[1].key, "drive.omega");
   EXPECT_EQ(c.axes[2].key, "tube.dc");
+  EXPECT_EQ(c.axes[3].key, "tube.columns");  // the no-tube control is part of the results
+  ASSERT_EQ(c.axes[3].values.size(), 2U);
   const std::vector<double> dc = {30.0, 24.0, 18.0};
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(c.axes[0].values[i].number, 5.0 + static_cast<double>(i));
@@ -135,8 +139,9 @@ TEST(ShippedCampaigns, Maeno1995IsThePapersGrid) {
   EXPECT_FALSE(c.scene_text.empty());
 }
 
-// The default job must stay small: about a minute on 2 cores at ~25 million
-// sub-particle steps per second per core is ~3e9 sub-particle steps.
+// The default job must stay small: about a minute on 2 cores at ~45 million
+// sub-particle steps per second per core (docs/PERFORMANCE.md) is ~5e9
+// sub-particle steps, pre-shake included.
 TEST(ShippedCampaigns, QuickIsSmall) {
   const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "quick.toml");
   EXPECT_EQ(c.name, "quick");
@@ -144,7 +149,7 @@ TEST(ShippedCampaigns, QuickIsSmall) {
   double cost = 0.0;
   int cases = 0;
   while (true) {
-    for (int r = 0; r < c.replicas; ++r) {
+    for (int r = 0; r < c.RowsPerGridPoint(); ++r) {
       cost += EstimatedCaseCost(BuildCase(c, index));
       ++cases;
     }
@@ -154,7 +159,7 @@ TEST(ShippedCampaigns, QuickIsSmall) {
   }
   EXPECT_GE(cases, 8);  // enough points for every figure to have something to show
   EXPECT_LE(cases, 32);
-  EXPECT_LT(cost, 3e9) << cases << " cases";
+  EXPECT_LT(cost, 5.5e9) << cases << " cases";
 }
 
 TEST(ShippedCampaigns, EveryCaseBuilds) {

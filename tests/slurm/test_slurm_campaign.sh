@@ -60,6 +60,7 @@ seed = 20260101
 "run.transient_periods" = 1
 "init.drag_time" = 10.0
 "init.free_settle_time" = 5.0
+"init.preshake_periods" = 0
 
 [axes]
 "drive.gamma" = $4

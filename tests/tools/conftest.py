@@ -38,7 +38,8 @@ MPI_ENV = {
 }
 
 SCENE = ROOT / "campaigns" / "scenes" / "maeno1995.toml"
-SHORT = {"run.periods": 4.0, "run.transient_periods": 1, "init.drag_time": 10.0, "init.free_settle_time": 5.0}
+SHORT = {"run.periods": 4.0, "run.transient_periods": 1, "init.drag_time": 10.0, "init.free_settle_time": 5.0,
+         "init.preshake_periods": 0}
 
 # 2 x 2 grid (Γ x Dc; ω is not an axis: every case has the scene's ω = 3), 2 replicas: 8 cases.
 CAMPAIGN = f"""\
