@@ -14,10 +14,10 @@
 namespace vibrobed::campaign {
 namespace fs = std::filesystem;
 
-CampaignContext PlanCampaign(const scene::CampaignDef& def) {
+CampaignContext PlanCampaign(const scene::CampaignDef& def, const ExistingRows* existing) {
   CampaignContext ctx;
   ctx.def = def;
-  ctx.table = ExpandCases(def);
+  ctx.table = ExpandCases(def, existing);
   const std::size_t n = ctx.table.cases.size();
   ctx.cost.assign(n, 0.0);
   ctx.layout.cases = static_cast<std::int64_t>(n);

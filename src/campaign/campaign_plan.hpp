@@ -22,7 +22,9 @@ struct CampaignContext {
   std::vector<archive::CasePlan> plans;
 };
 
-CampaignContext PlanCampaign(const scene::CampaignDef& def);
+// `existing`: the rows of an archive planned earlier (resume, rerun, extend),
+// kept in their order; see ExpandCases.
+CampaignContext PlanCampaign(const scene::CampaignDef& def, const ExistingRows* existing = nullptr);
 
 // About how large an archive of this layout grows, with a 10% margin.
 std::uintmax_t EstimatedArchiveBytes(const archive::Layout& l);

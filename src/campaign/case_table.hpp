@@ -24,7 +24,20 @@ struct CaseTable {
   std::vector<std::vector<double>> grid_params;  // [grid point][axis]
 };
 
-CaseTable ExpandCases(const scene::CampaignDef& campaign);
+// The rows an archive already has: each case row's grid point and replica, and
+// the axis values of each grid point (grid/params: numbers, or the index in the
+// axis list for non-numbers).
+struct ExistingRows {
+  std::vector<std::vector<double>> grid_params;
+  std::vector<std::int64_t> grid_index;
+  std::vector<int> replica;
+};
+
+// Every case of the campaign. With `existing`, those rows come first, unchanged
+// and in their order (the table an archive was planned with, however it grew),
+// then the campaign's other cases, new grid points after the old ones. Throws
+// std::invalid_argument when an existing row is not a case of the campaign.
+CaseTable ExpandCases(const scene::CampaignDef& campaign, const ExistingRows* existing = nullptr);
 
 // The identity of a grid point: "key=value" per axis, sorted by key, one per
 // line; numbers in their shortest round-trip form (5 and 5.0 are one value).

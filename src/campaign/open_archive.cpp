@@ -51,6 +51,25 @@ std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, cons
   return archive::Archive::Open(path, comm);
 }
 
+}  // namespace
+
+ExistingRows ReadExistingRows(const archive::Archive& archive) {
+  ExistingRows rows;
+  const archive::CaseSummary summary = archive.ReadSummary();
+  rows.grid_index = summary.grid_index;
+  rows.replica = summary.replica;
+  const std::size_t axes = archive.layout().axis_keys.size();
+  const std::vector<double> flat = archive.ReadColumn("grid/params");
+  const std::size_t width = std::max<std::size_t>(1, axes);
+  for (std::int64_t g = 0; g < archive.layout().grid_points; ++g) {
+    const auto first = flat.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(g) * width);
+    rows.grid_params.emplace_back(first, first + static_cast<std::ptrdiff_t>(axes));
+  }
+  return rows;
+}
+
+namespace {
+
 std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm, const std::string& path,
                                                   const std::string& campaign_text, const std::string& scene_text,
                                                   const archive::Archive& archive) {
@@ -58,7 +77,8 @@ std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm,
   std::optional<CampaignContext> ctx;
   try {
     const scene::CampaignDef def = scene::ParseCampaign(campaign_text, path + ":/provenance/campaign_text", scene_text);
-    ctx = PlanCampaign(def);
+    const ExistingRows existing = ReadExistingRows(archive);
+    ctx = PlanCampaign(def, &existing);
     if (ctx->layout.cases != archive.layout().cases || ctx->layout.axis_keys != archive.layout().axis_keys) {
       error = "archive '" + path + "' does not match its own campaign text (" + std::to_string(archive.layout().cases) +
               " cases in the file, " + std::to_string(ctx->layout.cases) + " from the campaign)";

@@ -18,6 +18,9 @@ namespace vibrobed::campaign {
 bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
                          std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx);
 
+// The case rows of an archive, for planning its campaign in the same order.
+ExistingRows ReadExistingRows(const archive::Archive& archive);
+
 // Attempts left "running" by a killed job, and "done" attempts whose case never
 // committed, become interrupted: every case then has at most one done attempt.
 void RepairAttempts(archive::Archive& archive);

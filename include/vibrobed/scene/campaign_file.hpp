@@ -69,4 +69,9 @@ CampaignDef LoadCampaign(const std::filesystem::path& file);
 // the scene is `scene_text`, not read from disk.
 CampaignDef ParseCampaign(std::string_view text, std::string_view source_name, std::string_view scene_text);
 
+// vibrobed extend: `grown` may only append axis values and add replicas to the
+// campaign an archive was made from. Throws InputError naming grown's file,
+// line and key otherwise.
+void CheckExtension(const CampaignDef& archived, const CampaignDef& grown);
+
 }  // namespace vibrobed::scene
