@@ -1,6 +1,25 @@
 # The serial DEM core. It must not see MPI or HDF5: no such include directory
 # or library is given to this target, and tests/CMakeLists.txt checks the sources.
-file(GLOB VIBROBED_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(vibrobed_core STATIC ${VIBROBED_CORE_SOURCES})
+add_library(vibrobed_core STATIC
+  case_result.cpp
+  case_runner.cpp
+  health.cpp
+  initial_state.cpp
+  integrate.cpp
+  neighbour_list.cpp
+  rebuild_criterion.cpp
+  scene_checks.cpp
+  single_contact.cpp
+  state_hash.cpp
+  world.cpp
+  forces/bonds.cpp
+  forces/fields.cpp
+  forces/pairs.cpp
+  forces/walls.cpp
+  measure/flow_tracker.cpp
+  measure/statistics.cpp
+  measure/strobe_monitors.cpp
+  measure/surface_level.cpp)
+add_library(vibrobed::core ALIAS vibrobed_core)
 target_include_directories(vibrobed_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(vibrobed_core PRIVATE -O3)

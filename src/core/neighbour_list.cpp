@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "simd.hpp"
+
 namespace vibrobed {
 namespace {
 // Keeps the grid small if a few particles fly far away.
@@ -26,7 +28,6 @@ struct Hasher {
 
 // Smallest and largest value (a NaN makes both NaN, so the caller sees a
 // non-finite state). Two lanes, two accumulators: no serial min/max chain.
-typedef double V2 __attribute__((vector_size(16)));
 void Bounds(std::size_t n, const double* __restrict v, double& lo, double& hi) {
   const double inf = std::numeric_limits<double>::infinity();
   V2 mn[2] = {V2{inf, inf}, V2{inf, inf}}, mx[2] = {V2{-inf, -inf}, V2{-inf, -inf}};

@@ -44,6 +44,14 @@ struct PairList {
   std::size_t ClassEnd(int c) const { return class_begin[c + 1]; }
 };
 
+// The Verlet lists' displacement criterion (src/core/rebuild_criterion.hpp):
+// the two largest squared displacements since the builds about the common
+// shift (mobile pairs), the largest in the vessel frame (its walls) and in the
+// lab frame (the tube's list), and the summed displacement.
+struct DisplacementMaxima {
+  double mobile2 = 0.0, mobile2_second = 0.0, vessel2 = 0.0, lab2 = 0.0, sum_x = 0.0, sum_z = 0.0;
+};
+
 // Which wall discs a build takes: body_active[b] must hold, and the body's
 // entry of `body_selected` (e.g. only the vessel's bodies, or only the lab-fixed tube).
 class NeighbourList {

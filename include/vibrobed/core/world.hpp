@@ -45,14 +45,6 @@ struct Failure {
   long step = 0;
 };
 
-// The Verlet lists' displacement criterion (World::NeedRebuild): the two
-// largest squared displacements since the builds about the common shift
-// (mobile pairs), the largest in the vessel frame (its walls) and in the lab
-// frame (the tube's list), and the summed displacement.
-struct DisplacementMaxima {
-  double mobile2 = 0.0, mobile2_second = 0.0, vessel2 = 0.0, lab2 = 0.0, sum_x = 0.0, sum_z = 0.0;
-};
-
 class World {
  public:
   explicit World(const SceneDef& scene);
@@ -118,30 +110,17 @@ class World {
   void BuildWalls();
   void BuildBonds();
   void UpdateBodies();
-  // Which lists the displacement criteria ask to rebuild (bit flags).
-  enum RebuildFlags : int { kRebuildNone = 0, kRebuildLabWalls = 1, kRebuildAll = 2 };
+  // Which lists the displacement criterion asks to rebuild (RebuildFlags).
   int NeedRebuild();
   // Rebuilds the mobile list and the vessel's wall list; with `lab_too` also
   // the lab-fixed walls' list.
   void RebuildNeighbours(bool lab_too = true);
   void RebuildLabWalls();
-  // Sums a force evaluation gathers besides the forces themselves.
-  struct ForceSums {
-    double elastic = 0.0, lost = 0.0, gained = 0.0, wall_fz = 0.0;
-  };
-  template <bool kEnergy>
-  void BondForces(ForceSums& sums);
-  template <bool kEnergy, bool kMonitor>
-  void PairForces(const PairList& pairs, int pair_class, double rest, ForceSums& sums);
-  template <bool kEnergy, bool kMonitor>
-  void WallContacts(const PairList& pairs, ForceSums& sums);
   void ComputeForces(PhaseTimer& timer);
   template <bool kEnergy, bool kMonitor>
   void ComputeForcesImpl(PhaseTimer& timer);
   void VerletFirstHalf();
   void VerletSecondHalf();
-  void GearPredict();
-  void GearCorrect();
 
   SceneDef scene_;
   int grain_count_ = 0;
