@@ -17,7 +17,6 @@ template <bool kEnergy>
 void BondForces(ParticleArrays& p, int grain_count, double arm, const SpringDashpot& law, ForceSums& sums,
                 double& max_spring_strain) {
   const double rest_axial = arm, rest_rim = std::numbers::sqrt2 * arm;
-  const double k = law.k, gamma = law.gamma;
   double* __restrict fx = p.fx.data();
   double* __restrict fz = p.fz.data();
   const double* __restrict x = p.x.data();
@@ -53,7 +52,7 @@ void BondForces(ParticleArrays& p, int grain_count, double arm, const SpringDash
       const V2 nx = dx * inv, nz = dz * inv;
       const V2 stretch = d - rest;
       const V2 vn = (qx[b] - qx[a]) * nx + (qz[b] - qz[a]) * nz;
-      V2 f = k * stretch + gamma * vn;
+      V2 f = law.Evaluate(stretch, vn);
       if constexpr (kGuarded) f = live ? f : V2{0.0, 0.0};
       const V2 fxs = f * nx, fzs = f * nz;
       ax[a] += fxs;
@@ -61,7 +60,7 @@ void BondForces(ParticleArrays& p, int grain_count, double arm, const SpringDash
       ax[b] -= fxs;
       az[b] -= fzs;
       if constexpr (kEnergy) {
-        const V2 e = 0.5 * k * stretch * stretch, l = (f - k * stretch) * vn;
+        const V2 e = law.Energy(stretch), l = law.Dissipation(f, stretch, vn);
         e_here += kGuarded ? (live ? e : V2{0.0, 0.0}) : e;
         l_here += kGuarded ? (live ? l : V2{0.0, 0.0}) : l;
       }

@@ -34,8 +34,6 @@ void PairForces(ParticleArrays& p, const PairList& pairs, int pair_class, double
     contact[count] = static_cast<std::int32_t>(q);
     count += (d2 < rest2) & (d2 >= kMinDistance2);
   }
-  const double k = law.k, gamma = law.gamma;
-  const bool clip = law.clip_tensile;
   double max_overlap = 0.0, elastic = 0.0, lost = 0.0;
   V2 overlap2 = {0.0, 0.0};
   // Adds the force f n on a from b (and its opposite on b), in contact order.
@@ -46,8 +44,8 @@ void PairForces(ParticleArrays& p, const PairList& pairs, int pair_class, double
     fx[b] -= fxq;
     fz[b] -= fzq;
     if constexpr (kEnergy) {
-      elastic += 0.5 * k * stretch * stretch;
-      lost += (f - k * stretch) * vn;
+      elastic += law.Energy(stretch);
+      lost += law.Dissipation(f, stretch, vn);
     }
   };
   std::size_t c = 0;
@@ -62,8 +60,7 @@ void PairForces(ParticleArrays& p, const PairList& pairs, int pair_class, double
     const V2 nx = dx * inv, nz = dz * inv;
     const V2 stretch = d - rest;
     const V2 vn = (V2{vx[b0], vx[b1]} - V2{vx[a0], vx[a1]}) * nx + (V2{vz[b0], vz[b1]} - V2{vz[a0], vz[a1]}) * nz;
-    V2 f = k * stretch + gamma * vn;
-    if (clip) f = V2{std::min(f[0], 0.0), std::min(f[1], 0.0)};
+    const V2 f = law.Evaluate(stretch, vn);
     apply(a0, b0, f[0], nx[0], nz[0], stretch[0], vn[0]);
     apply(a1, b1, f[1], nx[1], nz[1], stretch[1], vn[1]);
     if constexpr (kMonitor) overlap2 = overlap2 < -stretch ? -stretch : overlap2;
@@ -77,8 +74,7 @@ void PairForces(ParticleArrays& p, const PairList& pairs, int pair_class, double
     const double nx = dx * inv, nz = dz * inv;
     const double stretch = d - rest;
     const double vn = (vx[b] - vx[a]) * nx + (vz[b] - vz[a]) * nz;
-    double f = k * stretch + gamma * vn;
-    if (clip) f = std::min(f, 0.0);
+    const double f = law.Evaluate(stretch, vn);
     apply(a, b, f, nx, nz, stretch, vn);
     if constexpr (kMonitor) max_overlap = std::max(max_overlap, -stretch);
   }

@@ -18,7 +18,6 @@ void WallDiscForces(ParticleArrays& p, const WallDiscs& walls, const PairList& w
   const double* __restrict vz = p.vsz.data();
   double* __restrict fx = p.fx.data();
   double* __restrict fz = p.fz.data();
-  const double k = law.k;
   for (int cls = 0; cls < 2; ++cls) {
     const double rest = wall_rest[cls], rest2 = rest * rest;
     double max_overlap = 0.0;
@@ -39,7 +38,7 @@ void WallDiscForces(ParticleArrays& p, const WallDiscs& walls, const PairList& w
       sums.wall_fz += f * nz;
       if constexpr (kEnergy) {
         sums.elastic += law.Energy(stretch);
-        sums.lost += (f - k * stretch) * vn;
+        sums.lost += law.Dissipation(f, stretch, vn);
         sums.gained += f * nz * wvz;
       }
       if constexpr (kMonitor) max_overlap = std::max(max_overlap, -stretch);
@@ -77,7 +76,7 @@ void FlatWallForces(ParticleArrays& p, double width, double vessel_z, double ves
       wall_fz -= f;
       if constexpr (kEnergy) {
         elastic += law.Energy(floor_gap - r);
-        lost += (f - law.k * (floor_gap - r)) * vn;
+        lost += law.Dissipation(f, floor_gap - r, vn);
         gained += -f * vessel_vz;
       }
       if constexpr (kMonitor) {
@@ -91,7 +90,7 @@ void FlatWallForces(ParticleArrays& p, double width, double vessel_z, double ves
       fx[i] -= f;
       if constexpr (kEnergy) {
         elastic += law.Energy(left_gap - r);
-        lost += (f - law.k * (left_gap - r)) * vn;
+        lost += law.Dissipation(f, left_gap - r, vn);
       }
     }
     const double right_gap = width - x[i];
@@ -101,7 +100,7 @@ void FlatWallForces(ParticleArrays& p, double width, double vessel_z, double ves
       fx[i] += f;
       if constexpr (kEnergy) {
         elastic += law.Energy(right_gap - r);
-        lost += (f - law.k * (right_gap - r)) * vn;
+        lost += law.Dissipation(f, right_gap - r, vn);
       }
     }
   }
