@@ -22,4 +22,13 @@ add_library(vibrobed_core STATIC
   measure/surface_level.cpp)
 add_library(vibrobed::core ALIAS vibrobed_core)
 target_include_directories(vibrobed_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_compile_options(vibrobed_core PRIVATE -O3)
+# The bitwise-determinism claims (same bits for any rank count, lane width and
+# -march) need the arithmetic exactly as written: no fused multiply-add
+# contraction, which GCC otherwise allows (-ffp-contract=fast) as soon as the
+# target has FMA (e.g. VIBROBED_NATIVE). PUBLIC, because the core's public
+# headers hold arithmetic that is compiled in the consumers' translation units
+# (the contact law's templates, VesselMotion's drive), so the case code, the
+# tests and the bench must get the same bits as the core.
+# Optimisation is left to the build type (Release: -O3): an extra -O3 here
+# built bit-identical objects in Release.
+target_compile_options(vibrobed_core PUBLIC -ffp-contract=off)
