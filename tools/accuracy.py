@@ -133,7 +133,7 @@ def run_timed(cmd: list[str], cwd: str | None = None) -> tuple[str, str, int, fl
 
 # ---------------------------------------------------------------- linear stability bounds
 
-GEAR_CORRECTOR = (19 / 120, 3 / 4, 1.0, 1 / 2, 1 / 12)  # src/core/world.cpp GearCorrect
+GEAR_CORRECTOR = (19 / 120, 3 / 4, 1.0, 1 / 2, 1 / 12)  # src/core/integrate.cpp GearCorrect
 
 
 def amplification(integrator: str, h: float) -> np.ndarray:

@@ -178,7 +178,7 @@ def format_number(v, digits: int = 4) -> str:
 
 def mean_sem(values) -> tuple[float, float, int]:
     """Mean, standard error (sample sd / sqrt(n)) and n over the finite values,
-    like Describe() in src/core/statistics.cpp."""
+    like Describe() in src/core/measure/statistics.cpp."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     n = int(v.size)

@@ -11,6 +11,7 @@ add_library(vibrobed_core STATIC
   scene_checks.cpp
   single_contact.cpp
   state_hash.cpp
+  step_plan.cpp
   world.cpp
   forces/bonds.cpp
   forces/fields.cpp

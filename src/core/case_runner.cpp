@@ -94,7 +94,7 @@ class CaseRun {
   }
 
   void RunPeriods() {
-    const long spp = std::lround(DrivePeriod(scene_) / world_.dt());
+    const long spp = world_.plan().steps_per_period;
     const long periods = std::max(1L, std::lround(scene_.run.periods));
     const long transient = std::min<long>(scene_.run.transient_periods, periods - 1);
     const long strobe_offset = scene_.measure.strobe_phase > 0.0
@@ -265,9 +265,10 @@ class CaseRun {
 CaseResult RunCase(const SceneDef& scene, const CaseHooks& hooks) { return CaseRun(scene, hooks).Run(); }
 
 double EstimatedCaseCost(const SceneDef& scene) {
-  const double per_grain = scene.grains.shape == GrainShape::kPoeschel ? 5.0 : 1.0;
-  const double dt = ActualDt(scene);
-  const double run_time = scene.run.periods * DrivePeriod(scene);
+  const StepPlan plan = StepPlan::For(scene);
+  const double per_grain = plan.per_grain;
+  const double dt = plan.dt;
+  const double run_time = scene.run.periods * plan.period;
   const double settle_time = scene.init.drag_time + scene.init.free_settle_time;
   return scene.grains.count * per_grain * (run_time + settle_time) / dt;
 }

@@ -31,7 +31,7 @@ long StepsFor(double duration, double dt) { return std::lround(std::max(0.0, dur
 VesselMotion PreshakeDrive(const SceneDef& scene, double t0) {
   VesselMotion m;
   m.omega = scene.init.preshake_omega;
-  m.amplitude = scene.init.preshake_gamma * scene.gravity.g / (m.omega * m.omega);
+  m.amplitude = AmplitudeFor(scene.init.preshake_gamma, scene.gravity.g, m.omega);
   const double period = 2 * std::numbers::pi / m.omega;
   m.t0 = t0;
   m.ramp_up = period;
@@ -92,7 +92,7 @@ VesselMotion CaseDrive(const World& world) {
   if (!scene.drive.enabled) return VesselMotion::AtRest();
   VesselMotion m;
   m.omega = scene.drive.omega;
-  m.amplitude = scene.drive.gamma * scene.gravity.g / (m.omega * m.omega);
+  m.amplitude = world.plan().drive_amplitude;
   m.ramp_up = scene.drive.ramp_periods * DrivePeriod(scene);
   return m;
 }

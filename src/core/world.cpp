@@ -21,7 +21,6 @@
 #include "integrate.hpp"
 #include "measure/strobe_monitors.hpp"
 #include "rebuild_criterion.hpp"
-#include "vibrobed/core/scene_checks.hpp"
 
 namespace vibrobed {
 namespace {
@@ -29,10 +28,10 @@ constexpr int kPoeschelSubParticles = 5;
 constexpr long kHealthInterval = 50;  // steps between blow-up checks
 }  // namespace
 
-World::World(const SceneDef& scene) : scene_(scene) {
+World::World(const SceneDef& scene) : scene_(scene), plan_(StepPlan::For(scene)) {
   grain_count_ = scene.grains.count;
-  per_grain_ = scene.grains.shape == GrainShape::kPoeschel ? kPoeschelSubParticles : 1;
-  dt_ = ActualDt(scene);
+  per_grain_ = plan_.per_grain;
+  dt_ = plan_.dt;
   inv_mass_ = 1.0 / scene.grains.sub_mass;
   const double damping = scene.internal_damping ? scene.contact.gamma : 0.0;
   bond_law_ = SpringDashpot{scene.contact.k, damping, false};

@@ -16,6 +16,7 @@
 #include "vibrobed/core/particles.hpp"
 #include "vibrobed/core/profile.hpp"
 #include "vibrobed/core/scene_def.hpp"
+#include "vibrobed/core/step_plan.hpp"
 #include "vibrobed/core/vessel_motion.hpp"
 
 namespace vibrobed {
@@ -67,6 +68,8 @@ class World {
   void SetBodyActive(Body body, bool active);
 
   const SceneDef& scene() const { return scene_; }
+  // The values derived from the scene (dt, steps per period, sub-particles per grain, amplitudes).
+  const StepPlan& plan() const { return plan_; }
   double time() const { return time_; }
   double dt() const { return dt_; }
   long step_count() const { return step_; }
@@ -123,6 +126,7 @@ class World {
   void VerletSecondHalf();
 
   SceneDef scene_;
+  StepPlan plan_;
   int grain_count_ = 0;
   int per_grain_ = 1;
   double dt_ = 0.0;

@@ -1,0 +1,23 @@
+#include "vibrobed/core/step_plan.hpp"
+
+#include <cmath>
+
+#include "vibrobed/core/scene_checks.hpp"
+
+namespace vibrobed {
+
+double AmplitudeFor(double gamma, double g, double omega) { return gamma * g / (omega * omega); }
+
+StepPlan StepPlan::For(const SceneDef& scene) {
+  StepPlan plan;
+  plan.period = DrivePeriod(scene);
+  plan.dt = ActualDt(scene);
+  plan.steps_per_period = std::lround(plan.period / plan.dt);
+  plan.per_grain = scene.grains.shape == GrainShape::kPoeschel ? 5 : 1;
+  plan.sub_particles = static_cast<long>(scene.grains.count) * plan.per_grain;
+  plan.drive_amplitude = AmplitudeFor(scene.drive.gamma, scene.gravity.g, scene.drive.omega);
+  plan.preshake_amplitude = AmplitudeFor(scene.init.preshake_gamma, scene.gravity.g, scene.init.preshake_omega);
+  return plan;
+}
+
+}  // namespace vibrobed
