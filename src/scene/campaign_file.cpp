@@ -8,13 +8,15 @@
 #include <limits>
 #include <optional>
 
+#include "cross_checks.hpp"
 #include "scene_keys.hpp"
+#include "toml_limits.hpp"
 #include "toml_util.hpp"
+#include "vibrobed/scene/input_limits.hpp"
 
 namespace vibrobed::scene {
 namespace {
 
-constexpr int kMaxReplicas = 1000000;
 const std::vector<std::string> kSections = {"campaign", "set", "axes", "override"};
 const std::vector<std::string> kCampaignKeys = {"name", "scene",  "replicas",
                                                 "seed", "output", "case_wall_time_limit_s"};
@@ -61,17 +63,37 @@ const toml::table* SectionTable(const toml::table& root, std::string_view name, 
               fmt::format("[{}] must be a table, got {}", name, detail::TypeName(*node)));
 }
 
-// Validate one scene override on its own and on a copy of the base scene.
+// Every case's seed is derived from campaign.seed and its case id: a [set],
+// axis or override of run.seed would be silently replaced.
+void RefuseSeedKey(const std::string& key, int line, const Reporter& report) {
+  if (key == "run.seed") {
+    report.Fail(line, key,
+                "cannot be set in a campaign: each case's seed comes from campaign.seed and its case id (set "
+                "campaign.seed, or use replicas for more seeds)");
+  }
+}
+
+// Validate one scene override on its own and on a copy of the base scene:
+// the key's own checks, then the bounds of physical sense and size (a case of
+// 0 or 1e300 steps is refused here, not run; other cross-field problems make
+// only the cases concerned fail, when they run).
 void CheckSceneValue(const SceneDocument& base, const detail::FlatEntry& entry, const Reporter& report) {
+  RefuseSeedKey(entry.key, entry.line, report);
   if (auto problem = detail::CheckValue(entry.key, *entry.value)) {
     const int line = problem->at != nullptr ? detail::LineOf(*problem->at) : entry.line;
     report.Fail(line, entry.key, problem->reason);
   }
   SceneDocument probe = base;
   probe.Set(entry.key, detail::TomlText(*entry.value), report.Origin(entry.line));
+  if (auto problem = detail::FindBoundsProblem(probe.Convert())) {
+    if (detail::FindBoundsProblem(base.Convert())) return;  // the base scene's own, reported when it is built
+    if (problem->key == entry.key) report.Fail(entry.line, entry.key, problem->reason);
+    report.Fail(entry.line, entry.key, fmt::format("with this value, {}: {}", problem->key, problem->reason));
+  }
 }
 
-std::string RequiredString(const toml::table& table, std::string_view key, const Reporter& report, int table_line) {
+std::string RequiredString(const toml::table& table, std::string_view key, const Reporter& report, int table_line,
+                           std::size_t max_length) {
   const toml::node* node = table.get(key);
   const std::string dotted = fmt::format("campaign.{}", key);
   if (node == nullptr) report.Fail(table_line, dotted, "missing (required)");
@@ -80,6 +102,7 @@ std::string RequiredString(const toml::table& table, std::string_view key, const
     report.Fail(detail::LineOf(*node), dotted, fmt::format("expected a string, got {}", detail::TypeName(*node)));
   }
   if (s->get().empty()) report.Fail(detail::LineOf(*node), dotted, "must not be empty");
+  if (auto problem = detail::NameProblem(s->get(), max_length)) report.Fail(detail::LineOf(*node), dotted, *problem);
   return s->get();
 }
 
@@ -103,18 +126,20 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
                   UnknownName("key", key->str(), kCampaignKeys));
     }
   }
-  c.name = table.contains("name") ? RequiredString(table, "name", report, table_line) : c.file.stem().string();
-  const std::string scene = RequiredString(table, "scene", report, table_line);
+  c.name = table.contains("name") ? RequiredString(table, "name", report, table_line, kMaxNameLength)
+                                   : c.file.stem().string();
+  const std::string scene = RequiredString(table, "scene", report, table_line, kMaxPathLength);
   c.scene_file = std::filesystem::path(scene).is_absolute() ? std::filesystem::path(scene)
                                                             : (c.file.parent_path() / scene).lexically_normal();
   if (const toml::node* n = table.get("replicas")) {
-    c.replicas = static_cast<int>(IntegerAtLeast(*n, "replicas", 1, kMaxReplicas, report));
+    c.replicas = static_cast<int>(IntegerAtLeast(*n, "replicas", 1, kMaxCases, report));
   }
   if (const toml::node* n = table.get("seed")) {
     c.seed =
         static_cast<std::uint64_t>(IntegerAtLeast(*n, "seed", 0, std::numeric_limits<std::int64_t>::max(), report));
   }
-  c.output = table.contains("output") ? RequiredString(table, "output", report, table_line) : c.name + ".h5";
+  c.output =
+      table.contains("output") ? RequiredString(table, "output", report, table_line, kMaxPathLength) : c.name + ".h5";
   if (const toml::node* n = table.get("case_wall_time_limit_s")) {
     const std::optional<double> v = n->is_number() ? n->value<double>() : std::nullopt;
     if (!v || !(*v >= 0.0) || *v == std::numeric_limits<double>::infinity()) {
@@ -146,8 +171,36 @@ void ParseSet(const toml::table& table, SceneDocument& base, CampaignDef& c, con
   }
 }
 
+// The grid's size, from the axis lengths alone, before any value is checked or
+// case planned. The product is overflow-checked: 2^64 points must not wrap to 0.
+void CheckGridSize(const std::vector<detail::FlatEntry>& entries, int replicas, const Reporter& report) {
+  std::uint64_t points = 1;
+  bool overflow = false;
+  for (const detail::FlatEntry& entry : entries) {
+    const toml::array* list = entry.value->as_array();
+    if (list == nullptr) continue;  // reported with the axis
+    if (static_cast<std::int64_t>(list->size()) > kMaxAxisValues) {
+      report.Fail(entry.line, entry.key,
+                  fmt::format("an axis of {} values, more than the limit of {}", list->size(), kMaxAxisValues));
+    }
+    overflow = overflow || __builtin_mul_overflow(points, std::uint64_t{list->size()}, &points);
+  }
+  std::uint64_t cases = 0;
+  overflow = overflow || __builtin_mul_overflow(points, static_cast<std::uint64_t>(replicas), &cases);
+  if (overflow || cases > static_cast<std::uint64_t>(kMaxCases)) {
+    const std::string size = overflow ? std::string("more than 2^64 - 1 cases")
+                                      : fmt::format("{} grid points x {} replicas = {} cases", points, replicas, cases);
+    report.Fail(entries.front().line, "axes",
+                fmt::format("the grid (the product of the {} axis lengths) gives {}, more than the limit of {} cases "
+                            "per campaign",
+                            entries.size(), size, kMaxCases));
+  }
+}
+
 void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef& c, const Reporter& report) {
-  for (const detail::FlatEntry& entry : UniqueEntries(table, report)) {
+  const std::vector<detail::FlatEntry> entries = UniqueEntries(table, report);
+  if (!entries.empty()) CheckGridSize(entries, c.replicas, report);
+  for (const detail::FlatEntry& entry : entries) {
     const toml::array* list = entry.value->as_array();
     if (list == nullptr) {
       report.Fail(
@@ -155,6 +208,7 @@ void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef&
           fmt::format("an axis must be a list of values, e.g. [5.0, 6.0], got {}", detail::TypeName(*entry.value)));
     }
     if (list->empty()) report.Fail(entry.line, entry.key, "an axis must list at least one value");
+    RefuseSeedKey(entry.key, entry.line, report);
     for (const auto& [key, unused] : c.set) {
       if (key == entry.key) report.Fail(entry.line, entry.key, "is both an axis and in [set]");
     }
@@ -286,10 +340,12 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
   if (campaign == nullptr) report.Fail(0, "campaign", "missing [campaign] section");
   ParseCampaignSection(*campaign, detail::LineOf(*campaign), c, report);
 
-  std::optional<std::string> scene_text = given_scene_text ? given_scene_text : detail::ReadWholeFile(c.scene_file);
+  detail::FileText scene_file_text{given_scene_text, ""};
+  if (!given_scene_text) scene_file_text = detail::ReadInputFile(c.scene_file);
+  std::optional<std::string>& scene_text = scene_file_text.text;
   if (!scene_text) {
     report.Fail(detail::LineOf(*campaign->get("scene")), "campaign.scene",
-                fmt::format("cannot open scene file '{}'{}", c.scene_file.string(),
+                fmt::format("cannot open scene file '{}': {}{}", c.scene_file.string(), scene_file_text.problem,
                             std::filesystem::path(campaign->get("scene")->value_or(std::string())).is_relative()
                                 ? " (relative to the campaign file's directory)"
                                 : ""));
@@ -307,9 +363,9 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
 }  // namespace
 
 CampaignDef LoadCampaign(const std::filesystem::path& file) {
-  std::optional<std::string> text = detail::ReadWholeFile(file);
-  if (!text) throw InputError(file.string(), 0, "", "cannot open campaign file");
-  return ParseCampaignText(std::move(*text), file, std::nullopt);
+  detail::FileText text = detail::ReadInputFile(file);
+  if (!text.text) throw InputError(file.string(), 0, "", "cannot open campaign file: " + text.problem);
+  return ParseCampaignText(std::move(*text.text), file, std::nullopt);
 }
 
 CampaignDef ParseCampaign(std::string_view text, std::string_view source_name, std::string_view scene_text) {

@@ -19,7 +19,13 @@ struct KeyProblem {
   std::string reason;
 };
 
-// The first cross-field problem of a fully converted scene, if any.
+// The first problem of physical sense or size of a converted scene: steps per
+// period and per case, wall sub-particles, flow cells, snapshot data, an
+// initial fill below the lattice (input_limits.hpp). Campaigns check every
+// axis value with these alone; the other cross-field rules may fail single cases.
+std::optional<KeyProblem> FindBoundsProblem(const SceneDef& def);
+
+// The first cross-field problem of a fully converted scene, if any (bounds included).
 std::optional<KeyProblem> FindCrossFieldProblem(const SceneDef& def, const ListedNames& listed);
 
 }  // namespace vibrobed::scene::detail

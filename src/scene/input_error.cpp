@@ -1,28 +1,27 @@
 #include <fmt/format.h>
 
-#include <algorithm>
-
+#include "toml_limits.hpp"
 #include "vibrobed/scene/scene_file.hpp"
 
 namespace vibrobed::scene {
 namespace {
 
-// what() must stay one line whatever the parts contain.
-std::string OneLine(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  std::erase(text, '\r');
-  return text;
-}
+// Parts that come from the input are bounded and have their control characters
+// escaped: what() stays one line (a NUL does not cut it short, a newline in a
+// name cannot start a second line) and a 10 MB key does not make a 10 MB message.
+constexpr std::size_t kMaxShownFile = 1000;
+constexpr std::size_t kMaxShownKey = 200;
+constexpr std::size_t kMaxShownReason = 2000;
 
 // "FILE:LINE: key 'a.b': reason", the ":LINE" left out when the line is 0 and
 // the "key '...': " part when there is no key (syntax errors, unreadable files).
 std::string Compose(const std::string& file, int line, const std::string& key, const std::string& reason) {
-  std::string text = file.empty() ? std::string("<input>") : file;
+  std::string text = file.empty() ? std::string("<input>") : detail::Printable(file, kMaxShownFile);
   if (line > 0) text += fmt::format(":{}", line);
   text += ": ";
-  if (!key.empty()) text += fmt::format("key '{}': ", key);
-  text += reason;
-  return OneLine(std::move(text));
+  if (!key.empty()) text += fmt::format("key '{}': ", detail::Printable(key, kMaxShownKey));
+  text += detail::Printable(reason, kMaxShownReason);
+  return text;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "cross_checks.hpp"
+#include "toml_limits.hpp"
 #include "scene_keys.hpp"
 #include "toml_util.hpp"
 
@@ -39,6 +40,9 @@ struct SceneDocument::Impl {
     return false;
   }
 
+  // Every section converted and checked key by key, without the cross-field rules.
+  SceneDef Convert() const;
+
   void ApplySection(SceneDef& def, const std::string& section, const toml::table& table) const {
     for (const auto& [key, value] : detail::InFileOrder(table)) {
       const std::string dotted = fmt::format("{}.{}", section, key->str());
@@ -65,9 +69,9 @@ SceneDocument& SceneDocument::operator=(SceneDocument&&) noexcept = default;
 SceneDocument::~SceneDocument() = default;
 
 SceneDocument SceneDocument::FromFile(const std::filesystem::path& file) {
-  std::optional<std::string> text = detail::ReadWholeFile(file);
-  if (!text) throw InputError(file.string(), 0, "", "cannot open scene file");
-  return FromText(*text, file.string());
+  detail::FileText file_text = detail::ReadInputFile(file);
+  if (!file_text.text) throw InputError(file.string(), 0, "", "cannot open scene file: " + file_text.problem);
+  return FromText(*file_text.text, file.string());
 }
 
 SceneDocument SceneDocument::FromText(std::string_view text, std::string_view source_name) {
@@ -80,10 +84,14 @@ SceneDocument SceneDocument::FromText(std::string_view text, std::string_view so
 
 void SceneDocument::Set(std::string_view dotted_key, std::string_view value_text, std::string_view origin) {
   const std::string key(dotted_key);
+  const std::string value_toml = fmt::format("v = {}", value_text);
+  if (auto problem = detail::ScanTomlLimits(value_toml)) {
+    throw InputError(impl_->source_name, 0, key, fmt::format("{} (from {})", problem->reason, origin));
+  }
   // A TOML value ("5", "\"gear\"", "[1, 2]"), else the text as a bare string.
   toml::table parsed;
   try {
-    parsed = toml::parse(fmt::format("v = {}", value_text), std::string_view(origin));
+    parsed = toml::parse(value_toml, std::string_view(origin));
   } catch (const toml::parse_error&) {
     parsed = toml::table{};
   }
@@ -113,21 +121,26 @@ void SceneDocument::Set(std::string_view dotted_key, std::string_view value_text
   impl_->origins.insert_or_assign(key, std::string(origin));
 }
 
-SceneDef SceneDocument::Build() const {
+SceneDef SceneDocument::Impl::Convert() const {
   SceneDef def;
-  for (const auto& [key, node] : detail::InFileOrder(impl_->root)) {
+  for (const auto& [key, node] : detail::InFileOrder(root)) {
     const std::string section(key->str());
     if (!detail::IsSection(section)) {
-      throw InputError(impl_->source_name, detail::LineOf(*key), section, detail::UnknownSectionReason(section));
+      throw InputError(source_name, detail::LineOf(*key), section, detail::UnknownSectionReason(section));
     }
     const toml::table* table = node->as_table();
     if (table == nullptr) {
-      throw InputError(impl_->source_name, detail::LineOf(*key), section,
+      throw InputError(source_name, detail::LineOf(*key), section,
                        fmt::format("[{}] must be a section (a table), got {}", section, detail::TypeName(*node)));
     }
-    impl_->ApplySection(def, section, *table);
+    ApplySection(def, section, *table);
   }
-  def.tube.enabled = impl_->root.contains("tube");
+  def.tube.enabled = root.contains("tube");
+  return def;
+}
+
+SceneDef SceneDocument::Build() const {
+  SceneDef def = impl_->Convert();
   const detail::ListedNames listed{
       .tube_effect = impl_->Lists("scene", "effects", detail::kTubeEffect),
       .snapshots_measurement = impl_->Lists("scene", "measurements", detail::kSnapshotsMeasurement),
@@ -135,6 +148,8 @@ SceneDef SceneDocument::Build() const {
   if (auto problem = detail::FindCrossFieldProblem(def, listed)) impl_->Fail(problem->key, problem->reason);
   return def;
 }
+
+SceneDef SceneDocument::Convert() const { return impl_->Convert(); }
 
 const std::string& SceneDocument::source_name() const { return impl_->source_name; }
 const std::string& SceneDocument::text() const { return impl_->text; }

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "vibrobed/scene/input_limits.hpp"
+
 namespace vibrobed::scene::detail {
 namespace {
 
@@ -36,13 +38,25 @@ std::string Got(const toml::node& n) {
   return fmt::format("{} {}", TypeName(n), text);
 }
 
+// Finite, and 0 or of a magnitude that makes sense in paper units: 1e-300 or
+// 1e308 is a typo or an attack, and would give 0 or 1e300 steps or wall discs.
 double Number(const toml::node& n) {
-  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-  if (const auto* f = n.as_floating_point()) {
+  double v = 0.0;
+  if (const auto* i = n.as_integer()) {
+    v = static_cast<double>(i->get());
+  } else if (const auto* f = n.as_floating_point()) {
     if (!std::isfinite(f->get())) Fail(n, fmt::format("must be a finite number, got {}", TomlText(n)));
-    return f->get();
+    v = f->get();
+  } else {
+    Fail(n, fmt::format("expected a number, got {}", Got(n)));
   }
-  Fail(n, fmt::format("expected a number, got {}", Got(n)));
+  if (std::abs(v) > kMaxMagnitude) {
+    Fail(n, fmt::format("must be at most {:g} in magnitude (paper units), got {:g}", kMaxMagnitude, v));
+  }
+  if (v != 0.0 && std::abs(v) < kMinMagnitude) {
+    Fail(n, fmt::format("must be 0 or at least {:g} in magnitude (paper units), got {:g}", kMinMagnitude, v));
+  }
+  return v;
 }
 
 double Positive(const toml::node& n) {
@@ -54,6 +68,12 @@ double Positive(const toml::node& n) {
 double NonNegative(const toml::node& n) {
   const double v = Number(n);
   if (!(v >= 0.0)) Fail(n, fmt::format("must be >= 0, got {}", v));
+  return v;
+}
+
+double AtLeast(const toml::node& n, double lo, std::string_view why) {
+  const double v = Number(n);
+  if (!(v >= lo)) Fail(n, fmt::format("must be >= {:g} ({}), got {:g}", lo, why, v));
   return v;
 }
 
@@ -107,6 +127,13 @@ std::string String(const toml::node& n) {
 std::string NonEmptyString(const toml::node& n) {
   std::string s = String(n);
   if (s.empty()) Fail(n, "must not be empty");
+  return s;
+}
+
+// A name shown in messages and stored in archives: bounded, one printable line.
+std::string Name(const toml::node& n) {
+  std::string s = NonEmptyString(n);
+  if (auto problem = NameProblem(s, kMaxNameLength)) Fail(n, *problem);
   return s;
 }
 
@@ -184,6 +211,9 @@ void ApplySnapshotPhases(SceneDef& d, const toml::node& n) {
   const toml::array* array = n.as_array();
   if (array == nullptr) Fail(n, fmt::format("expected an array of phases in [0, 1), got {}", Got(n)));
   std::vector<double> phases;
+  if (array->size() > kMaxSnapshotPhases) {
+    Fail(n, fmt::format("{} phases, more than the limit of {}", array->size(), kMaxSnapshotPhases));
+  }
   for (const toml::node& element : *array) phases.push_back(Phase(element));
   d.measure.snapshot_phases = std::move(phases);
 }
@@ -201,7 +231,7 @@ const std::array kMethods = {std::pair{std::string_view("verlet_list"), Neighbou
 using N = const toml::node&;
 
 const auto kKeys = std::to_array<KeySpec>({
-    {"scene", "name", [](SceneDef& d, N n) { d.name = NonEmptyString(n); }},
+    {"scene", "name", [](SceneDef& d, N n) { d.name = Name(n); }},
     {"scene", "effects", ApplyEffects},
     {"scene", "measurements", ApplyMeasurements},
 
@@ -234,7 +264,7 @@ const auto kKeys = std::to_array<KeySpec>({
     {"containment", "k", [](SceneDef& d, N n) { d.containment.k = NonNegative(n); }},
     {"gravity", "g", [](SceneDef& d, N n) { d.gravity.g = NonNegative(n); }},
 
-    {"run", "periods", [](SceneDef& d, N n) { d.run.periods = Positive(n); }},
+    {"run", "periods", [](SceneDef& d, N n) { d.run.periods = AtLeast(n, 1.0, "whole periods are run"); }},
     {"run", "transient_periods", [](SceneDef& d, N n) { d.run.transient_periods = NonNegativeInt(n); }},
     {"run", "dt", [](SceneDef& d, N n) { d.run.dt = Positive(n); }},
     {"run", "integrator", [](SceneDef& d, N n) { d.run.integrator = Choice(n, kIntegrators, "integrator"); }},
@@ -309,6 +339,18 @@ std::string KeysOf(std::string_view section) {
 }
 
 }  // namespace
+
+std::optional<std::string> NameProblem(std::string_view s, std::size_t max_length) {
+  if (s.size() > max_length) {
+    return fmt::format("{} characters, longer than the limit of {}", s.size(), max_length);
+  }
+  for (const char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return "must not contain control characters (newline, tab, NUL, ...)";
+    }
+  }
+  return std::nullopt;
+}
 
 std::span<const std::string> SectionNames() {
   static const std::vector<std::string> names = BuildSectionNames();

@@ -30,6 +30,9 @@ void ApplyValue(SceneDef& def, std::string_view section, std::string_view key, c
 // scene: nullopt if acceptable.
 std::optional<ValueError> CheckValue(std::string_view dotted_key, const toml::node& value);
 
+// Why a name or path cannot be used (too long, or a control character), or nullopt.
+std::optional<std::string> NameProblem(std::string_view s, std::size_t max_length);
+
 // Effect and measurement names accepted in [scene] effects / measurements.
 inline constexpr std::string_view kTubeEffect = "tube";
 inline constexpr std::string_view kSnapshotsMeasurement = "snapshots";

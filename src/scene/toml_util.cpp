@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <tuple>
 
+#include "toml_limits.hpp"
+#include "vibrobed/scene/input_limits.hpp"
 #include "vibrobed/scene/scene_file.hpp"
 
 namespace vibrobed::scene::detail {
@@ -128,6 +128,8 @@ int EditDistance(std::string_view a, std::string_view b) {
 
 std::optional<std::string> Nearest(std::string_view word, std::span<const std::string> candidates, int max_distance) {
   std::optional<std::string> best;
+  // No known name is this long; EditDistance's table would grow with the word.
+  if (word.size() > kMaxKeyLength) return best;
   int best_distance = max_distance + 1;
   for (const std::string& candidate : candidates) {
     const int distance = EditDistance(word, candidate);
@@ -148,23 +150,38 @@ std::string JoinNames(std::span<const std::string> names) {
   return text;
 }
 
-std::optional<std::string> ReadWholeFile(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) return std::nullopt;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (in.bad()) return std::nullopt;
-  return text;
+namespace {
+
+// Every key at most kMaxKeyLength characters: no scene or campaign key is longer,
+// and the did-you-mean search and the messages then stay small.
+void CheckKeyLengths(const toml::node& node, const std::string& source_name) {
+  if (const toml::table* table = node.as_table()) {
+    for (const auto& [key, value] : *table) {
+      if (key.str().size() > kMaxKeyLength) {
+        throw InputError(source_name, LineOf(key), std::string(key.str().substr(0, 40)),
+                         fmt::format("key of {} characters, longer than the limit of {}", key.str().size(),
+                                     kMaxKeyLength));
+      }
+      CheckKeyLengths(value, source_name);
+    }
+  } else if (const toml::array* array = node.as_array()) {
+    for (const toml::node& element : *array) CheckKeyLengths(element, source_name);
+  }
 }
 
+}  // namespace
+
 toml::table ParseToml(std::string_view text, const std::string& source_name) {
+  if (auto problem = ScanTomlLimits(text)) throw InputError(source_name, problem->line, "", problem->reason);
+  toml::table root;
   try {
-    return toml::parse(text, std::string_view(source_name));
+    root = toml::parse(text, std::string_view(source_name));
   } catch (const toml::parse_error& e) {
     throw InputError(source_name, static_cast<int>(e.source().begin.line), "",
                      fmt::format("TOML syntax error: {}", e.description()));
   }
+  CheckKeyLengths(root, source_name);  // depth bounded by the scan above
+  return root;
 }
 
 }  // namespace vibrobed::scene::detail

@@ -53,10 +53,9 @@ std::optional<std::string> Nearest(std::string_view word, std::span<const std::s
 // "a, b, c"
 std::string JoinNames(std::span<const std::string> names);
 
-// Whole file, or nothing if it cannot be opened or is not a regular file.
-std::optional<std::string> ReadWholeFile(const std::filesystem::path& file);
-
-// Parse TOML text, turning a syntax error into an InputError naming the file and line.
+// Parse TOML text, turning a syntax error into an InputError naming the file and
+// line. The text's size, nesting depth and key count are checked first
+// (ScanTomlLimits), the length of every key after parsing.
 toml::table ParseToml(std::string_view text, const std::string& source_name);
 
 }  // namespace vibrobed::scene::detail

@@ -45,6 +45,10 @@ class SceneDocument {
   // Validate everything and build the definition struct. Throws InputError.
   SceneDef Build() const;
 
+  // Every key converted with its own checks, without the cross-field rules
+  // (a campaign checks the bounds of each axis value on this). Throws InputError.
+  SceneDef Convert() const;
+
   const std::string& source_name() const;
   const std::string& text() const;  // the original file text
 
