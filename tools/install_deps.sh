@@ -12,7 +12,7 @@ packages=(
   libspdlog-dev nlohmann-json3-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-pytest
   python3-pandas python3-xarray python3-setuptools python3-pip
-  clang-tidy help2man
+  clang clang-tidy help2man   # clang: tools/fuzz.sh (libFuzzer)
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

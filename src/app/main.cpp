@@ -2,12 +2,64 @@
 #include <CLI/CLI.hpp>
 #include <boost/mpi/communicator.hpp>
 #include <boost/mpi/environment.hpp>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 
 #include "commands.hpp"
 #include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/scene/input_limits.hpp"
 
 namespace {
+
+// Command-line text in a message: control characters escaped, bounded, so the
+// message stays one line that the input cannot extend.
+std::string Shown(std::string_view text) {
+  std::string out;
+  for (const char ch : text.substr(0, 200)) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    } else {
+      out += ch;
+    }
+  }
+  return text.size() > 200 ? out + "..." : out;
+}
+
+// run.seed's range, [0, 2^63 - 1]: a larger or negative --seed is refused, not
+// clamped (CLI11 would convert it with saturation).
+std::string CheckSeed(const std::string& text) {
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end ||
+      value > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    return "must be an integer in [0, " + std::to_string(std::numeric_limits<std::int64_t>::max()) + "], got '" +
+           Shown(text) + "'";
+  }
+  return "";
+}
+
+// Seconds in [lo, hi] (lo excluded when `positive`), finite: NaN, inf and 1e300 are refused.
+CLI::Validator Seconds(double lo, double hi, bool positive) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = !text.empty() && end == text.c_str() + text.size() && std::isfinite(v) &&
+                        (positive ? v > lo : v >= lo) && v <= hi;
+        if (ok) return "";
+        char range[96];
+        std::snprintf(range, sizeof range, "%s%g, %g]", positive ? "(" : "[", lo, hi);
+        return "must be a finite number of seconds in " + std::string(range) + ", got '" + Shown(text) + "'";
+      },
+      "SECONDS");
+}
 
 std::string JoinArgs(int argc, char** argv) {
   std::string s;
@@ -23,11 +75,12 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
 
   app::RunOptions run;
-  long long seed = 0;
+  std::string seed;
   auto* run_cmd = cli.add_subcommand("run", "run one case of a scene");
   run_cmd->add_option("scene", run.scene_file, "scene file (TOML)")->required();
   run_cmd->add_option("--set", run.overrides, "override a scene key: section.key=value (repeatable)");
-  auto* seed_opt = run_cmd->add_option("--seed", seed, "initial-state seed (same as --set run.seed=N)");
+  auto* seed_opt = run_cmd->add_option("--seed", seed, "initial-state seed in [0, 2^63 - 1] (same as --set run.seed=N)")
+                       ->check(CheckSeed);
   run_cmd->add_flag("--json", run.json, "print a one-line JSON summary on stdout");
   std::string run_out;
   auto* run_out_opt = run_cmd->add_option("--out", run_out, "write the case as an archive of one case");
@@ -36,9 +89,11 @@ int main(int argc, char** argv) {
   campaign::RunnerOptions runner;
   auto add_runner_options = [&](CLI::App* cmd) {
     cmd->add_option("--grace", runner.grace_s, "seconds running cases may continue after SIGTERM/SIGUSR1")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(Seconds(0.0, scene::kMaxGraceSeconds, false));
     cmd->add_option("--progress-interval", runner.progress_interval_s, "seconds between progress lines")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(Seconds(0.0, scene::kMaxProgressIntervalSeconds, true));
   };
   auto* sweep_cmd = cli.add_subcommand("sweep", "run a campaign (use under mpirun; rank 0 schedules)");
   sweep_cmd->add_option("campaign", campaign_file, "campaign file (TOML)")->required();
@@ -66,12 +121,13 @@ int main(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = cli.exit(e);
-    return code == 0 ? 0 : campaign::kExitBadInput;
+    if (e.get_exit_code() == 0) return cli.exit(e);  // --help
+    std::fprintf(stderr, "vibrobed: %s (see --help)\n", Shown(e.what()).c_str());
+    return campaign::kExitBadInput;
   }
   const std::string command_line = JoinArgs(argc, argv);
   if (run_cmd->parsed()) {
-    if (*seed_opt) run.seed = seed;
+    if (*seed_opt) run.seed = std::stoll(seed);  // in range: CheckSeed
     if (*run_out_opt) run.out = run_out;
     run.command_line = command_line;
     return app::RunOneCase(run);

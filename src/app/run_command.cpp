@@ -55,12 +55,17 @@ std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
       "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"{}\"\nscene = \"{}\"\n"
       "replicas = 1\nseed = {}\n",
       scene.name, fs::absolute(o.scene_file).string(), scene.run.seed);
-  if (!o.overrides.empty()) {
-    text += "[set]\n";
-    for (const auto& kv : o.overrides) {
-      const auto eq = kv.find('=');
-      text += fmt::format("\"{}\" = {}\n", kv.substr(0, eq), kv.substr(eq + 1));
-    }
+  // run.seed is the campaign's seed above: a campaign may not set it in [set].
+  bool set_header = false;
+  for (const auto& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    std::string trimmed = key;
+    std::erase(trimmed, ' ');
+    if (trimmed == "run.seed") continue;
+    if (!set_header) text += "[set]\n";
+    set_header = true;
+    text += fmt::format("\"{}\" = {}\n", key, kv.substr(eq + 1));
   }
   return text;
 }

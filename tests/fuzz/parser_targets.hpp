@@ -31,7 +31,7 @@ inline bool FuzzScene(std::string_view text) {
 // A campaign file's text against a fixed, valid base scene.
 inline bool FuzzCampaign(std::string_view text) {
   static const std::string kScene =
-      "[scene]\nname = \"fuzz\"\n[grains]\ncount = 50\n[tube]\ndc = 24\n[run]\nperiods = 4.0\n";
+      "[scene]\nname = \"fuzz\"\n[grains]\ncount = 50\n[tube]\ndc = 24\n[run]\nperiods = 4.0\ntransient_periods = 1\n";
   try {
     (void)scene::ParseCampaign(text, "fuzz-campaign.toml", kScene);
     return true;

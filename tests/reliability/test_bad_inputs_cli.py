@@ -18,7 +18,8 @@ FILES = sorted(p.name for p in rh.BAD_INPUTS.glob("*.toml"))
 CAMPAIGNS = [f for f in FILES if f.startswith("campaign_")]
 SCENES = [f for f in FILES if not f.startswith("campaign_")]
 # Campaign files also run under mpirun -n 2 (every rank parses; rank 0 alone reports).
-UNDER_MPIRUN = ["campaign_syntax_error.toml", "campaign_missing_scene.toml", "campaign_where_value_not_in_axis.toml"]
+UNDER_MPIRUN = ["campaign_syntax_error.toml", "campaign_missing_scene.toml", "campaign_where_value_not_in_axis.toml",
+                "campaign_deep_set.toml", "campaign_grid_2_to_the_64.toml", "campaign_axis_seed.toml"]
 KNOWN_BYTES = bytes(range(256)) * 16  # what a pre-existing --out file holds
 
 
@@ -86,7 +87,7 @@ def run_bad(args_for, tmp_path, ranks=None, variants=(False, True)):
 
 
 def test_the_corpus_is_all_here():
-    assert len(FILES) >= 49 and len(CAMPAIGNS) >= 18 and len(SCENES) >= 31, (len(FILES), FILES)
+    assert len(FILES) >= 94 and len(CAMPAIGNS) >= 33 and len(SCENES) >= 61, (len(FILES), FILES)
 
 
 @pytest.mark.parametrize("name", SCENES)

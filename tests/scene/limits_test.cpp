@@ -159,6 +159,14 @@ TEST(Names, BoundedLength) {
                 "key 'campaign.output': must not contain control characters");
 }
 
+TEST(Names, TheDefaultCampaignNameIsCheckedToo) {
+  const InputError e = CatchInputError(
+      [] { ParseCampaign("[campaign]\nscene = \"s.toml\"\n", "dir/bad\nname.toml", kBase); });
+  EXPECT_EQ(e.key(), "campaign.name");
+  ExpectOneLine(e, "the default name, the campaign file's name without extension: must not contain control characters");
+  EXPECT_NO_THROW(ParseCampaign("[campaign]\nname = \"ok\"\nscene = \"s.toml\"\n", "dir/bad\nname.toml", kBase));
+}
+
 // Class 8: each of these gives a case of 0 or ~1e300 steps, wall discs or cells.
 TEST(PhysicalSense, AbsurdMagnitudesAreRefused) {
   for (const char* key : {"run.dt", "drive.omega", "run.periods", "vessel.spacing", "tube.hc", "init.fill_height",
