@@ -115,3 +115,18 @@ def test_run_missing_scene_file(tmp_path):
     r = vibrobed("run", tmp_path / "nope.toml", cwd=tmp_path)
     assert r.code == EXIT_BAD_INPUT, r
     assert "nope.toml" in r.err and "cannot open" in r.err, r
+
+
+def test_run_out_with_a_seed_override_stays_resumable(tmp_path):
+    """--set run.seed=N goes into the campaign's seed, not its [set] (a campaign refuses run.seed there):
+    the archive's own campaign text must still parse for resume and rerun."""
+    out = tmp_path / "seeded.h5"
+    r = vibrobed("run", SCENE, *SHORT, "--set", "run.seed=5", "--out", out, cwd=tmp_path)
+    assert r.code == 0, r
+    with h5py.File(out, "r") as f:
+        text = f["provenance/campaign_text"][()]
+    text = text.decode() if isinstance(text, bytes) else str(text)
+    assert "run.seed" not in text and "seed = 5" in text, text
+    resumed = vibrobed("resume", out, cwd=tmp_path)
+    assert resumed.code == 0, resumed
+    assert "no longer parses" not in resumed.err, resumed
