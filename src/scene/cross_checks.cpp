@@ -67,8 +67,8 @@ std::optional<KeyProblem> CheckTube(const SceneDef& def) {
 
 std::optional<KeyProblem> FindCrossFieldProblem(const SceneDef& def, const ListedNames& listed) {
   if (auto problem = CheckLists(def, listed)) return problem;
-  if (auto problem = FindBoundsProblem(def)) return problem;
   if (auto problem = CheckTube(def)) return problem;
+  if (auto problem = FindBoundsProblem(def)) return problem;
   return CheckRun(def);
 }
 
