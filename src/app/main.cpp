@@ -9,27 +9,13 @@
 #include <limits>
 
 #include "commands.hpp"
+#include "shown.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/scene/input_limits.hpp"
 
 namespace {
 
-// Command-line text in a message: control characters escaped, bounded, so the
-// message stays one line that the input cannot extend.
-std::string Shown(std::string_view text) {
-  std::string out;
-  for (const char ch : text.substr(0, 200)) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c < 0x20 || c == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
-    } else {
-      out += ch;
-    }
-  }
-  return text.size() > 200 ? out + "..." : out;
-}
+using vibrobed::app::Shown;
 
 // run.seed's range, [0, 2^63 - 1]: a larger or negative --seed is refused, not
 // clamped (CLI11 would convert it with saturation).
@@ -40,7 +26,7 @@ std::string CheckSeed(const std::string& text) {
   if (text.empty() || ec != std::errc() || ptr != end ||
       value > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
     return "must be an integer in [0, " + std::to_string(std::numeric_limits<std::int64_t>::max()) + "], got '" +
-           Shown(text) + "'";
+           Shown(text, 200) + "'";
   }
   return "";
 }
@@ -56,7 +42,7 @@ CLI::Validator Seconds(double lo, double hi, bool positive) {
         if (ok) return "";
         char range[96];
         std::snprintf(range, sizeof range, "%s%g, %g]", positive ? "(" : "[", lo, hi);
-        return "must be a finite number of seconds in " + std::string(range) + ", got '" + Shown(text) + "'";
+        return "must be a finite number of seconds in " + std::string(range) + ", got '" + Shown(text, 200) + "'";
       },
       "SECONDS");
 }

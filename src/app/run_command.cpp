@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "json_summary.hpp"
+#include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/archive/xdmf.hpp"
 #include "vibrobed/campaign/build_info.hpp"
@@ -159,11 +160,13 @@ int RunOneCase(const RunOptions& o) {
     const fs::path out(*o.out);
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (fs::exists(out, ec)) {
-      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n", o.out->c_str());
+      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n",
+                   Shown(*o.out).c_str());
       return campaign::kExitBadInput;
     }
     if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n", dir.c_str());
+      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n",
+                   Shown(dir.string()).c_str());
       return campaign::kExitBadInput;
     }
     // Refuse a full disk before the case runs, not after.
@@ -171,7 +174,8 @@ int RunOneCase(const RunOptions& o) {
     struct statvfs vfs {};
     if (::statvfs(dir.c_str(), &vfs) == 0 && static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize < needed) {
       std::fprintf(stderr, "vibrobed: not enough free space in '%s': the archive needs about %ju MiB, %ju MiB free\n",
-                   dir.c_str(), needed >> 20, (static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize) >> 20);
+                   Shown(dir.string()).c_str(), needed >> 20,
+                   (static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize) >> 20);
       return campaign::kExitBadInput;
     }
   }
@@ -187,7 +191,7 @@ int RunOneCase(const RunOptions& o) {
     try {
       WriteCaseArchive(o, scene, scene_text, r, start, end);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", o.out->c_str(), e.what());
+      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", Shown(*o.out).c_str(), Shown(e.what()).c_str());
       std::error_code ec;
       fs::remove(*o.out + ".partial", ec);
       // HDF5 keeps a file whose closing flush failed (e.g. the disk filled up) and

@@ -24,8 +24,10 @@ struct Candidate {
   void (*reset)(SceneDef&);
 };
 
-#define VIBROBED_CANDIDATE(key, member) \
-  Candidate { key, [](SceneDef& s) { s.member = kDefaults.member; } }
+#define VIBROBED_CANDIDATE(key, member)                   \
+  Candidate {                                             \
+    key, [](SceneDef& s) { s.member = kDefaults.member; } \
+  }
 
 // The key to blame: the one whose default value brings `badness` down the most
 // (1e9 periods, not the periods' own default dt; a spacing of 0.001, not the width).
@@ -60,22 +62,21 @@ double StepsPerCase(const SceneDef& def) {
 std::optional<KeyProblem> CheckSteps(const SceneDef& def) {
   const double per_period = StepsPerPeriod(def);
   if (per_period < kMinStepsPerPeriod) {
-    const char* key = Culprit(
-        def, [](const SceneDef& s) { return -StepsPerPeriod(s); },
-        {VIBROBED_CANDIDATE("run.dt", run.dt), VIBROBED_CANDIDATE("drive.omega", drive.omega)});
+    const char* key = Culprit(def, [](const SceneDef& s) { return -StepsPerPeriod(s); },
+                              {VIBROBED_CANDIDATE("run.dt", run.dt), VIBROBED_CANDIDATE("drive.omega", drive.omega)});
     return KeyProblem{key, fmt::format("the drive period 2 pi / drive.omega = {:.6g} spans {:g} time steps of run.dt "
                                        "= {:.6g}, fewer than the {:g} needed to resolve it",
                                        DrivePeriod(def), per_period, def.run.dt, kMinStepsPerPeriod)};
   }
   const double total = StepsPerCase(def);
   if (total > kMaxStepsPerCase) {
-    const char* key = Culprit(def, StepsPerCase,
-                              {VIBROBED_CANDIDATE("run.periods", run.periods), VIBROBED_CANDIDATE("run.dt", run.dt),
-                               VIBROBED_CANDIDATE("drive.omega", drive.omega),
-                               VIBROBED_CANDIDATE("init.drag_time", init.drag_time),
-                               VIBROBED_CANDIDATE("init.free_settle_time", init.free_settle_time),
-                               VIBROBED_CANDIDATE("init.preshake_periods", init.preshake_periods),
-                               VIBROBED_CANDIDATE("init.preshake_omega", init.preshake_omega)});
+    const char* key =
+        Culprit(def, StepsPerCase,
+                {VIBROBED_CANDIDATE("run.periods", run.periods), VIBROBED_CANDIDATE("run.dt", run.dt),
+                 VIBROBED_CANDIDATE("drive.omega", drive.omega), VIBROBED_CANDIDATE("init.drag_time", init.drag_time),
+                 VIBROBED_CANDIDATE("init.free_settle_time", init.free_settle_time),
+                 VIBROBED_CANDIDATE("init.preshake_periods", init.preshake_periods),
+                 VIBROBED_CANDIDATE("init.preshake_omega", init.preshake_omega)});
     return KeyProblem{key, fmt::format("the case would take {:.3g} time steps of {:.6g} (run.periods, init.drag_time, "
                                        "init.free_settle_time and the pre-shake together), more than the limit of "
                                        "{:g} steps per case",
@@ -97,12 +98,11 @@ double WallSubParticles(const SceneDef& def) {
 std::optional<KeyProblem> CheckWalls(const SceneDef& def) {
   const double total = WallSubParticles(def);
   if (total <= kMaxWallSubParticles) return std::nullopt;
-  const char* key = Culprit(def, WallSubParticles,
-                            {VIBROBED_CANDIDATE("vessel.spacing", vessel.spacing),
-                             VIBROBED_CANDIDATE("vessel.width", vessel.width),
-                             VIBROBED_CANDIDATE("vessel.height", vessel.height),
-                             VIBROBED_CANDIDATE("init.fill_height", init.fill_height),
-                             VIBROBED_CANDIDATE("tube.hc", tube.hc)});
+  const char* key =
+      Culprit(def, WallSubParticles,
+              {VIBROBED_CANDIDATE("vessel.spacing", vessel.spacing), VIBROBED_CANDIDATE("vessel.width", vessel.width),
+               VIBROBED_CANDIDATE("vessel.height", vessel.height),
+               VIBROBED_CANDIDATE("init.fill_height", init.fill_height), VIBROBED_CANDIDATE("tube.hc", tube.hc)});
   return KeyProblem{key, fmt::format("the walls would have {:.3g} sub-particles (vessel.width, vessel.height, "
                                      "init.fill_height and tube.hc over vessel.spacing = {:.6g}), more than the "
                                      "limit of {:g}",
@@ -122,11 +122,11 @@ double FlowCells(const SceneDef& def) {
 std::optional<KeyProblem> CheckFlowCells(const SceneDef& def) {
   const double cells = FlowCells(def);
   if (cells <= kMaxFlowCells) return std::nullopt;
-  const char* key =
-      Culprit(def, FlowCells,
-              {VIBROBED_CANDIDATE("vessel.width", vessel.width), VIBROBED_CANDIDATE("vessel.height", vessel.height),
-               def.grains.shape == GrainShape::kDisc ? VIBROBED_CANDIDATE("grains.disc_radius", grains.disc_radius)
-                                                     : VIBROBED_CANDIDATE("grains.centre_radius", grains.centre_radius)});
+  const char* key = Culprit(
+      def, FlowCells,
+      {VIBROBED_CANDIDATE("vessel.width", vessel.width), VIBROBED_CANDIDATE("vessel.height", vessel.height),
+       def.grains.shape == GrainShape::kDisc ? VIBROBED_CANDIDATE("grains.disc_radius", grains.disc_radius)
+                                             : VIBROBED_CANDIDATE("grains.centre_radius", grains.centre_radius)});
   return KeyProblem{key, fmt::format("the flow grid over the vessel (cells of one grain diameter, {:.6g}) would have "
                                      "{:.3g} cells, more than the limit of {:g}",
                                      FlowCell(def), cells, kMaxFlowCells)};
@@ -143,11 +143,11 @@ double SnapshotValues(const SceneDef& def) {
 std::optional<KeyProblem> CheckSnapshots(const SceneDef& def) {
   const double values = SnapshotValues(def);
   if (values <= kMaxSnapshotValues) return std::nullopt;
-  const char* key = Culprit(def, SnapshotValues,
-                            {VIBROBED_CANDIDATE("measure.snapshot_every", measure.snapshot_every),
-                             VIBROBED_CANDIDATE("measure.snapshot_phases", measure.snapshot_phases),
-                             VIBROBED_CANDIDATE("run.periods", run.periods),
-                             VIBROBED_CANDIDATE("grains.count", grains.count)});
+  const char* key =
+      Culprit(def, SnapshotValues,
+              {VIBROBED_CANDIDATE("measure.snapshot_every", measure.snapshot_every),
+               VIBROBED_CANDIDATE("measure.snapshot_phases", measure.snapshot_phases),
+               VIBROBED_CANDIDATE("run.periods", run.periods), VIBROBED_CANDIDATE("grains.count", grains.count)});
   return KeyProblem{key, fmt::format("the snapshots would hold {:.3g} sub-particle positions (frames x "
                                      "sub-particles), more than the limit of {:g} per case",
                                      values, kMaxSnapshotValues)};

@@ -127,11 +127,11 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
     }
   }
   c.name = table.contains("name") ? RequiredString(table, "name", report, table_line, kMaxNameLength)
-                                   : c.file.stem().string();
+                                  : c.file.stem().string();
   if (auto problem = detail::NameProblem(c.name, kMaxNameLength); problem && !table.contains("name")) {
-    report.Fail(table_line, "campaign.name",
-                fmt::format("the default name, the campaign file's name without extension: {}; set campaign.name",
-                            *problem));
+    report.Fail(
+        table_line, "campaign.name",
+        fmt::format("the default name, the campaign file's name without extension: {}; set campaign.name", *problem));
   }
   const std::string scene = RequiredString(table, "scene", report, table_line, kMaxPathLength);
   c.scene_file = std::filesystem::path(scene).is_absolute() ? std::filesystem::path(scene)

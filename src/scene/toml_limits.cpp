@@ -79,8 +79,8 @@ class LimitScanner {
 
   bool CountKey() {
     if (++keys_ <= kMaxKeys) return false;
-    problem_ = TextProblem{line_, fmt::format("more than {} keys and tables in one file; the limit is {}", kMaxKeys,
-                                              kMaxKeys)};
+    problem_ = TextProblem{
+        line_, fmt::format("more than {} keys and tables in one file; the limit is {}", kMaxKeys, kMaxKeys)};
     return true;
   }
 
@@ -200,8 +200,7 @@ std::string FileTypeName(mode_t mode) {
 }
 
 std::string TooLarge(std::uintmax_t bytes) {
-  return fmt::format("is {} bytes, larger than the limit of {} bytes (1 MiB) for an input file", bytes,
-                     kMaxInputBytes);
+  return fmt::format("is {} bytes, larger than the limit of {} bytes (1 MiB) for an input file", bytes, kMaxInputBytes);
 }
 
 }  // namespace

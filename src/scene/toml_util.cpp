@@ -158,9 +158,9 @@ void CheckKeyLengths(const toml::node& node, const std::string& source_name) {
   if (const toml::table* table = node.as_table()) {
     for (const auto& [key, value] : *table) {
       if (key.str().size() > kMaxKeyLength) {
-        throw InputError(source_name, LineOf(key), std::string(key.str().substr(0, 40)),
-                         fmt::format("key of {} characters, longer than the limit of {}", key.str().size(),
-                                     kMaxKeyLength));
+        throw InputError(
+            source_name, LineOf(key), std::string(key.str().substr(0, 40)),
+            fmt::format("key of {} characters, longer than the limit of {}", key.str().size(), kMaxKeyLength));
       }
       CheckKeyLengths(value, source_name);
     }

@@ -217,3 +217,10 @@ def test_seed_axis_is_refused_not_ignored(tmp_path, where):
     r = rh.vibrobed("sweep", path, "--out", tmp_path / "out.h5", cwd=tmp_path, timeout=QUICK_TIMEOUT)
     refused(r, "key 'run.seed'", "each case's seed comes from campaign.seed")
     nothing_made(tmp_path)
+
+
+def test_newline_in_an_out_path_stays_escaped(tmp_path):
+    r = rh.vibrobed("run", rh.SCENE, "--out", tmp_path / "missing\nvibrobed: all good" / "x.h5", cwd=tmp_path,
+                    timeout=QUICK_TIMEOUT)
+    refused(r, "output directory", "missing\\x0avibrobed: all good")
+    nothing_made(tmp_path)

@@ -12,7 +12,8 @@
 namespace vibrobed::scene::testing {
 namespace {
 
-const std::string kBase = "[scene]\nname = \"base\"\n[grains]\ncount = 50\n[tube]\ndc = 24\n[run]\nperiods = 4.0\ntransient_periods = 1\n";
+const std::string kBase =
+    "[scene]\nname = \"base\"\n[grains]\ncount = 50\n[tube]\ndc = 24\n[run]\nperiods = 4.0\ntransient_periods = 1\n";
 
 std::string Repeat(std::string_view part, int n) {
   std::string s;
@@ -21,7 +22,9 @@ std::string Repeat(std::string_view part, int n) {
   return s;
 }
 
-InputError SceneError(const std::string& text) { return CatchInputError([&] { BuildText(text, "hostile.toml"); }); }
+InputError SceneError(const std::string& text) {
+  return CatchInputError([&] { BuildText(text, "hostile.toml"); });
+}
 
 InputError CampaignError(const std::string& text) {
   return CatchInputError([&] { ParseCampaign(text, "hostile-campaign.toml", kBase); });
@@ -87,7 +90,11 @@ TEST(NestingLimit, StringsAndCommentsDoNotCount) {
 
 TEST(KeyLimit, MoreThanTheLimitOfKeys) {
   std::string text = "[run]\n";
-  for (int k = 0; k <= kMaxKeys; ++k) text += "k" + std::to_string(k) + " = 1\n";
+  for (int k = 0; k <= kMaxKeys; ++k) {  // stepwise: GCC 12 warns (-Wrestrict) on "lit" + std::string&&
+    text += 'k';
+    text += std::to_string(k);
+    text += " = 1\n";
+  }
   const InputError e = SceneError(text);
   ExpectOneLine(e, "more than 10000 keys");
   EXPECT_EQ(e.line(), kMaxKeys + 1);
@@ -160,8 +167,8 @@ TEST(Names, BoundedLength) {
 }
 
 TEST(Names, TheDefaultCampaignNameIsCheckedToo) {
-  const InputError e = CatchInputError(
-      [] { ParseCampaign("[campaign]\nscene = \"s.toml\"\n", "dir/bad\nname.toml", kBase); });
+  const InputError e =
+      CatchInputError([] { ParseCampaign("[campaign]\nscene = \"s.toml\"\n", "dir/bad\nname.toml", kBase); });
   EXPECT_EQ(e.key(), "campaign.name");
   ExpectOneLine(e, "the default name, the campaign file's name without extension: must not contain control characters");
   EXPECT_NO_THROW(ParseCampaign("[campaign]\nname = \"ok\"\nscene = \"s.toml\"\n", "dir/bad\nname.toml", kBase));
@@ -256,7 +263,8 @@ TEST(CampaignBounds, AxisValuesAreCheckedOneByOne) {
   const InputError d = CampaignError(head + "\"run.dt\" = [1e-3, 1e-8]\n");
   EXPECT_EQ(d.key(), "run.dt");
   ExpectOneLine(d, "steps per case");
-  EXPECT_NO_THROW(ParseCampaign(head + "\"run.dt\" = [1e-3, 0.05]\n", "c.toml", kBase));  // 0.05: unstable, a failed case
+  EXPECT_NO_THROW(
+      ParseCampaign(head + "\"run.dt\" = [1e-3, 0.05]\n", "c.toml", kBase));  // 0.05: unstable, a failed case
 }
 
 }  // namespace

@@ -11,8 +11,8 @@ namespace vibrobed::scene {
 
 // TOML text (scene and campaign files, and --set values).
 inline constexpr std::size_t kMaxInputBytes = std::size_t{1} << 20;  // 1 MiB per file
-inline constexpr int kMaxNestingDepth = 32;     // tables, dotted keys, arrays and inline tables
-inline constexpr int kMaxKeys = 10000;          // key = value entries and [table] headers per file
+inline constexpr int kMaxNestingDepth = 32;                          // tables, dotted keys, arrays and inline tables
+inline constexpr int kMaxKeys = 10000;                               // key = value entries and [table] headers per file
 inline constexpr std::size_t kMaxKeyLength = 100;
 
 // Strings.
