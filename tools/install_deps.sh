@@ -14,7 +14,7 @@ packages=(
   libspdlog-dev nlohmann-json3-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-pytest
   python3-pandas python3-xarray python3-setuptools python3-pip python3-venv
-  clang-tidy help2man chromium
+  clang clang-tidy help2man chromium   # clang: tools/fuzz.sh (libFuzzer)
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "json_summary.hpp"
+#include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/archive/xdmf.hpp"
 #include "vibrobed/campaign/build_info.hpp"
@@ -55,12 +56,17 @@ std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
       "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"{}\"\nscene = \"{}\"\n"
       "replicas = 1\nseed = {}\n",
       scene.name, fs::absolute(o.scene_file).string(), scene.run.seed);
-  if (!o.overrides.empty()) {
-    text += "[set]\n";
-    for (const auto& kv : o.overrides) {
-      const auto eq = kv.find('=');
-      text += fmt::format("\"{}\" = {}\n", kv.substr(0, eq), kv.substr(eq + 1));
-    }
+  // run.seed is the campaign's seed above: a campaign may not set it in [set].
+  bool set_header = false;
+  for (const auto& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    std::string trimmed = key;
+    std::erase(trimmed, ' ');
+    if (trimmed == "run.seed") continue;
+    if (!set_header) text += "[set]\n";
+    set_header = true;
+    text += fmt::format("\"{}\" = {}\n", key, kv.substr(eq + 1));
   }
   return text;
 }
@@ -154,11 +160,13 @@ int RunOneCase(const RunOptions& o) {
     const fs::path out(*o.out);
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (fs::exists(out, ec)) {
-      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n", o.out->c_str());
+      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n",
+                   Shown(*o.out).c_str());
       return campaign::kExitBadInput;
     }
     if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n", dir.c_str());
+      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n",
+                   Shown(dir.string()).c_str());
       return campaign::kExitBadInput;
     }
     // Refuse a full disk before the case runs, not after.
@@ -166,7 +174,8 @@ int RunOneCase(const RunOptions& o) {
     struct statvfs vfs {};
     if (::statvfs(dir.c_str(), &vfs) == 0 && static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize < needed) {
       std::fprintf(stderr, "vibrobed: not enough free space in '%s': the archive needs about %ju MiB, %ju MiB free\n",
-                   dir.c_str(), needed >> 20, (static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize) >> 20);
+                   Shown(dir.string()).c_str(), needed >> 20,
+                   (static_cast<std::uintmax_t>(vfs.f_bavail) * vfs.f_frsize) >> 20);
       return campaign::kExitBadInput;
     }
   }
@@ -182,7 +191,7 @@ int RunOneCase(const RunOptions& o) {
     try {
       WriteCaseArchive(o, scene, scene_text, r, start, end);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", o.out->c_str(), e.what());
+      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", Shown(*o.out).c_str(), Shown(e.what()).c_str());
       std::error_code ec;
       fs::remove(*o.out + ".partial", ec);
       // HDF5 keeps a file whose closing flush failed (e.g. the disk filled up) and

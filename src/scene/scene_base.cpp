@@ -7,6 +7,7 @@
 
 #include <sstream>
 
+#include "toml_limits.hpp"
 #include "toml_util.hpp"
 #include "vibrobed/scene/scene_file.hpp"
 
@@ -16,8 +17,9 @@ namespace {
 constexpr int kMaxBaseDepth = 8;
 
 std::string Resolve(const std::filesystem::path& file, int depth) {
-  std::optional<std::string> text = ReadWholeFile(file);
-  if (!text) throw InputError(file.string(), 0, "", "cannot open scene file");
+  FileText read = ReadInputFile(file);
+  if (!read.text) throw InputError(file.string(), 0, "", "cannot open scene file: " + read.problem);
+  std::optional<std::string>& text = read.text;
   toml::table derived = ParseToml(*text, file.string());
   const toml::node* base = derived.at_path("scene.base").node();
   if (base == nullptr) return *text;  // the common case: the file as it is, lines intact

@@ -53,14 +53,14 @@ std::optional<std::string> Nearest(std::string_view word, std::span<const std::s
 // "a, b, c"
 std::string JoinNames(std::span<const std::string> names);
 
-// Whole file, or nothing if it cannot be opened or is not a regular file.
-std::optional<std::string> ReadWholeFile(const std::filesystem::path& file);
-
 // A scene file's text with its `scene.base` chain resolved and flattened
-// (scene_base.cpp); the file unchanged when it has no base. Throws InputError.
+// (scene_base.cpp); the file unchanged when it has no base. Each file of the
+// chain is read with the input limits (toml_limits.hpp). Throws InputError.
 std::string ReadSceneText(const std::filesystem::path& file);
 
-// Parse TOML text, turning a syntax error into an InputError naming the file and line.
+// Parse TOML text, turning a syntax error into an InputError naming the file and
+// line. The text's size, nesting depth and key count are checked first
+// (ScanTomlLimits), the length of every key after parsing.
 toml::table ParseToml(std::string_view text, const std::string& source_name);
 
 }  // namespace vibrobed::scene::detail
