@@ -15,7 +15,7 @@ packages=(
   clang-tidy help2man
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
-  packages+=(slurmctld slurmd slurm-client munge)
+  packages+=(slurmctld slurmd slurm-client munge iproute2)
 fi
 
 missing=()
