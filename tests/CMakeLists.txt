@@ -27,6 +27,10 @@ if(NOT VIBROBED_CORE_ONLY)
   # Campaigns through a real single-node Slurm: sbatch, signal, requeue, chain, rerun.
   add_test(NAME slurm_campaign COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_campaign.sh $<TARGET_FILE:vibrobed>)
   set_tests_properties(slurm_campaign PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)
+  # The same job scripts on a real three-node cluster (network namespaces): MPI across the
+  # nodes, locks across nodes, a node killed mid-campaign and resumed. Exit 77: no namespaces here.
+  add_test(NAME slurm_multinode COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_multinode.sh $<TARGET_FILE:vibrobed>)
+  set_tests_properties(slurm_multinode PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
 # The core must stay free of MPI and HDF5 (style rule 1).

@@ -7,11 +7,13 @@
 #   slurm_test_init vbslurm-NAME      # sets WORK, DIR (the instance), OUT (job files)
 #
 # A script may define finish_hook (run first by the exit trap, e.g. to stop a
-# background process). Needs ROOT set. Every check should look at what a job
+# background process). Needs ROOT set; HARNESS, if set before sourcing, picks the
+# harness (default tools/slurm_local.sh, one node; tools/slurm_cluster.sh has
+# three nodes in network namespaces and the same start/stop/env commands). Every check should look at what a job
 # WROTE, never only at its state: on this kind of machine a job can be
 # reported COMPLETED without having run.
 
-HARNESS=$ROOT/tools/slurm_local.sh
+HARNESS=${HARNESS:-$ROOT/tools/slurm_local.sh}
 PASSED=0
 FAILED=0
 T0=$SECONDS
@@ -46,7 +48,7 @@ diagnose() {   # diagnose [JOB_FILE...]
     echo "  ----- squeue / sinfo -----"
     squeue -o '%.6i %.16j %.3t %.10M %.10l %R' 2>&1 | sed 's/^/  | /' || true
     sinfo -N -o '%N %T %E' 2>&1 | sed 's/^/  | /' || true
-    for f in "$DIR"/log/slurmctld.log "$DIR"/log/slurmd.log; do
+    for f in "$DIR"/log/slurmctld.log "$DIR"/log/slurmd*.log; do
         [[ -s $f ]] || continue
         echo "  ----- $f (last 15 lines) -----"
         tail -n 15 "$f" | sed 's/^/  | /'
@@ -115,6 +117,17 @@ wait_grep() {
     while ((SECONDS < deadline)); do
         [[ -f $f ]] && grep -Eq -- "$re" "$f" && return 0
         sleep 0.3
+    done
+    return 1
+}
+
+# wait_until SECONDS COMMAND...: wait until COMMAND succeeds (polled every 0.2 s).
+wait_until() {
+    local deadline=$((SECONDS + $1))
+    shift
+    while ((SECONDS < deadline)); do
+        "$@" && return 0
+        sleep 0.2
     done
     return 1
 }

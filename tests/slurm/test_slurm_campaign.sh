@@ -148,13 +148,21 @@ for f in "$CAMPAIGN_SBATCH" "$RERUN_SBATCH"; do
     if bash -n "$f"; then pass "bash -n $(basename "$f")"; else fail "bash -n $f"; fi
 done
 
-# The MPI settings of this machine (root, oversubscription, loopback only);
-# sbatch exports the environment into the jobs.
+# The MPI settings of this machine (root, oversubscription, loopback only), as a
+# user who follows the README has them; sbatch copies them into the jobs, and
+# the job scripts clear them. The test cluster's own settings come from a site
+# setup file: its jobs run as root, and its one node is 127.0.0.1.
 # shellcheck source=/dev/null
 source "$ROOT/tools/env.sh"
 export VIBROBED_BIN=$BIN
 unset VIBROBED_CHAIN VIBROBED_LAUNCHER VIBROBED_RANKS VIBROBED_GRACE VIBROBED_SIGNAL_LEAD SBATCH_SIGNAL \
-    VIBROBED_LAUNCHER_ARGS VIBROBED_SETUP VIBROBED_CHAIN_COUNT VIBROBED_RERUN_CONTINUE 2>/dev/null || true
+    VIBROBED_LAUNCHER_ARGS VIBROBED_CHAIN_COUNT VIBROBED_RERUN_CONTINUE VIBROBED_JOB_LIB 2>/dev/null || true
+cat >"$OUT/site.sh" <<'EOF'
+# Site setup of the single-node test cluster (VIBROBED_SETUP).
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_btl_tcp_if_include=lo OMPI_MCA_oob_tcp_if_include=lo
+EOF
+export VIBROBED_SETUP=$OUT/site.sh
 
 # ------------------------------------------------------------------ start ---
 echo "== start Slurm (instance in $DIR)"
@@ -172,6 +180,8 @@ if wait_grep "$OUT/tiny.log" 'vibrobed exited [0-9]+' 120; then
     check "tiny: archive absent -> sweep with 3 ranks via mpirun" \
         grep -q 'archive is absent: mpirun -n 3 .* sweep .*tiny.toml --out .*tiny.h5 --grace 90' "$OUT/tiny.log"
     check "tiny: grace 90 s derived from the script's --signal=B:USR1@120" grep -q 'signal lead 120 s, grace 90 s' "$OUT/tiny.log"
+    check "tiny: the job cleared tools/env.sh's settings copied by sbatch" \
+        grep -q 'cleared workstation-only settings .*OMPI_ALLOW_RUN_AS_ROOT .*OMPI_MCA_rmaps_base_oversubscribe .*OMPI_MCA_btl_tcp_if_include=lo' "$OUT/tiny.log"
     check "tiny: vibrobed status --json: complete, 8 done, 0 failed" is_complete "$OUT/tiny.h5" 8 0
 else
     fail "tiny campaign job $j did not finish within 120 s"
