@@ -50,7 +50,6 @@ setup_paths() {
     STATE=$DIR/cluster.env   # ID, NET, RUNDIR: written once the network is being built
     LOGDIR=$DIR/log
     CTLD_PID=$DIR/run/slurmctld.pid
-    MUNGE_PID=$DIR/run/munged-ctld.pid
     ID="" NET="" RUNDIR=""
     if [[ -s $STATE ]]; then
         # shellcheck disable=SC1090
@@ -153,6 +152,7 @@ boot() {
     [[ -z $(ns_pids "$node") ]] || die "node $node is running (kill-node it first)"
     rm -f "$DIR/run/slurmd-$node.pid" "$DIR/run/munged-$node.pid" "$RUNDIR/$node/munge/"*
     export -f start_munged
+    # shellcheck disable=SC2097,SC2098  # the inner shell gets them from its environment
     VBM_SLURM_INSTANCE=$DIR SLURM_CONF=$CONF DIR=$DIR RUNDIR=$RUNDIR LOGDIR=$LOGDIR \
         nsenter --net="/run/netns/$(ns_of "$node")" unshare --mount --propagation private --uts -- bash -c '
             set -e

@@ -31,9 +31,18 @@ CAMPAIGN_SBATCH=$ROOT/slurm/campaign.sbatch
 KILLED=vbn3
 
 # Network namespaces need root and CAP_NET_ADMIN/CAP_SYS_ADMIN (some containers lack them).
+if ! command -v ip >/dev/null 2>&1; then
+    echo "FAIL: no 'ip' command (package iproute2: tools/install_deps.sh --with-slurm)"
+    exit 1
+fi
 probe=vbprobe-$$
 if [[ $(id -u) -ne 0 ]] || ! ip netns add "$probe" 2>/dev/null; then
     echo "SKIP: cannot create network namespaces here (needs root with CAP_NET_ADMIN and CAP_SYS_ADMIN)"
+    exit 77
+fi
+if ! nsenter --net="/run/netns/$probe" unshare --mount --propagation private --uts true 2>/dev/null; then
+    ip netns del "$probe"
+    echo "SKIP: cannot enter a network namespace with new mount and UTS namespaces here (needs CAP_SYS_ADMIN)"
     exit 77
 fi
 ip netns del "$probe"
@@ -43,7 +52,20 @@ HARNESS=$ROOT/tools/slurm_cluster.sh
 source "$ROOT/tests/slurm/slurm_test_lib.sh"
 slurm_test_init vbslurm-multinode   # WORK; DIR: the cluster; OUT: campaigns, archives, job logs
 REF_PID=""
+# Every wait below is bounded; this bounds their sum, below ctest's 600 s, so that the exit
+# trap (not ctest's kill) ends a stuck run and the cluster is cleaned up.
+(
+    sleep 540 >/dev/null 2>&1 &
+    echo $! >"$WORK/watchdog-sleep.pid"
+    wait $!
+    echo "FAIL: the test ran out of its 540 s"
+    kill -TERM $$
+) &
+WATCHDOG=$!
 finish_hook() {
+    kill "$WATCHDOG" 2>/dev/null   # first the watchdog, then its sleep (else it would fire)
+    wait "$WATCHDOG" 2>/dev/null
+    [[ -s $WORK/watchdog-sleep.pid ]] && kill "$(<"$WORK/watchdog-sleep.pid")" 2>/dev/null
     if [[ -n $REF_PID ]] && kill -0 "$REF_PID" 2>/dev/null; then kill "$REF_PID" 2>/dev/null; wait "$REF_PID" 2>/dev/null; fi
     # Open any test gate, so that a paused vibrobed cannot outlive the test for long.
     touch "$OUT/gate-create" "$OUT/gate-final" 2>/dev/null
@@ -54,7 +76,7 @@ status_field() {   # status_field ARCHIVE KEY: a field of `vibrobed status --jso
     "$BIN" status "$1" --json 2>/dev/null |
         "$PY" -c 'import json, sys; v = json.load(sys.stdin)[sys.argv[1]]; print(str(v).lower() if isinstance(v, bool) else v)' "$2" 2>/dev/null || true
 }
-done_at_least() { local n; n=$(status_field "$1" done); [[ -n $n ]] && ((n >= $2)); }   # done_at_least ARCHIVE N
+done_at_least() { local n; n=$(status_field "$1" "done"); [[ -n $n ]] && ((n >= $2)); }   # done_at_least ARCHIVE N
 on_node() { "$HARNESS" exec "$DIR" "$@"; }   # on_node NODE CMD...
 
 # ------------------------------------------------------------ preconditions ---
@@ -81,6 +103,7 @@ fi
 # The submitting shell is a workstation shell: tools/env.sh is sourced, as the README says.
 # shellcheck source=/dev/null
 source "$ROOT/tools/env.sh"
+# shellcheck disable=SC2154  # set by tools/env.sh
 check "the submitting shell has tools/env.sh's loopback settings" \
     [ "$OMPI_MCA_btl_tcp_if_include:$OMPI_MCA_oob_tcp_if_include" == "lo:lo" ]
 unset VIBROBED_CHAIN VIBROBED_LAUNCHER VIBROBED_RANKS VIBROBED_GRACE VIBROBED_SIGNAL_LEAD SBATCH_SIGNAL \
@@ -88,7 +111,7 @@ unset VIBROBED_CHAIN VIBROBED_LAUNCHER VIBROBED_RANKS VIBROBED_GRACE VIBROBED_SI
 
 # ------------------------------------------------- 0. the one-node reference ---
 echo "== 0. reference: one node, mpirun -n 3 outside Slurm (in the background)"
-(mpirun -n 3 "$BIN" sweep "$OUT/quick.toml" --out "$OUT/ref.h5" >"$OUT/ref.log" 2>&1) &
+(timeout 300 mpirun -n 3 "$BIN" sweep "$OUT/quick.toml" --out "$OUT/ref.h5" >"$OUT/ref.log" 2>&1) &
 REF_PID=$!
 
 # ------------------------------------------------------------------ start ---
@@ -190,10 +213,10 @@ if wait_until 120 test -e "$OUT/kill.h5.partial"; then
     touch "$OUT/gate-create"
     # The moment the first case is done: most of the campaign is still to run.
     if wait_until 240 done_at_least "$OUT/kill.h5" 1; then
-        before=$(status_field "$OUT/kill.h5" done)
+        before=$(status_field "$OUT/kill.h5" "done")
         "$HARNESS" kill-node "$DIR" "$KILLED"
         killed_at=$SECONDS
-        after=$(status_field "$OUT/kill.h5" done)
+        after=$(status_field "$OUT/kill.h5" "done")
         check "killed $KILLED with $before of $CASES cases done ($after when its processes were gone)" \
             test "${after:-$CASES}" -lt "$CASES"
         check "no process left in $KILLED's namespace" [ -z "$(ip netns pids "vbc$(sed -n 's/^ID=//p' "$DIR/cluster.env")-$KILLED")" ]
@@ -243,6 +266,7 @@ else
     resume_log=$OUT/kill-resume.log
     j2=$(sbatch --parsable -N 3 -n 3 -J vb-resume -o "$resume_log" "$CAMPAIGN_SBATCH" quick.toml kill.h5)
     wait_grep "$resume_log" 'vibrobed exited [0-9]+' 300 || true
+    wait_gone "$j2" 30 || true
 fi
 if grep -Eq 'archive is incomplete: mpirun -n 4 .* resume .*kill.h5' "$resume_log" &&
     grep -q 'vibrobed exited 0: campaign complete' "$resume_log"; then
@@ -252,7 +276,7 @@ else
     diagnose "$resume_log"
 fi
 check "kill.h5: status complete, $CASES done, 0 failed" \
-    [ "$(status_field "$OUT/kill.h5" complete):$(status_field "$OUT/kill.h5" done):$(status_field "$OUT/kill.h5" failed)" == "true:$CASES:0" ]
+    [ "$(status_field "$OUT/kill.h5" complete):$(status_field "$OUT/kill.h5" "done"):$(status_field "$OUT/kill.h5" failed)" == "true:$CASES:0" ]
 if r=$(check_archive attempts "$OUT/kill.h5"); then pass "no case lost or done twice: $r"; else fail "attempts: $r"; fi
 r=$(check_archive runs "$OUT/kill.h5" || true)
 check "kill.h5: /runs ends with a resume that exited 0: $r" bash -c "[[ '$r' =~ ^sweep:[0-9-]+(\ resume:[0-9-]+)*\ resume:0$ ]]"
@@ -264,6 +288,6 @@ cd "$WORK"
 ns_id=$(sed -n 's/^ID=//p' "$DIR/cluster.env" 2>/dev/null || true)
 t=$SECONDS
 if "$HARNESS" stop "$DIR"; then pass "cluster stop ($((SECONDS - t)) s)"; else fail "cluster stop"; fi
-check "no namespace of the cluster left" [ -z "$(ls /run/netns 2>/dev/null | grep "^vbc$ns_id-" || true)" ]
+check "no namespace of the cluster left" [ -z "$(compgen -G "/run/netns/vbc$ns_id-*" || true)" ]
 check "no process of the cluster left" \
     [ -z "$(for d in /proc/[0-9]*; do { tr '\0' '\n' <"$d/environ"; } 2>/dev/null | grep -qxF "VBM_SLURM_INSTANCE=$DIR" && echo "${d#/proc/}"; done)" ]
