@@ -36,18 +36,15 @@
 set -uo pipefail
 
 SCRIPT_NAME=rerun.sbatch
-# The shared job library lies next to the submitted script; Slurm runs a copy of
-# the script from its spool directory, so ask Slurm where the original is.
-job_lib=${VIBROBED_JOB_LIB:-}
-if [[ -z $job_lib ]]; then
-    for d in "$(dirname "$(scontrol show job "${SLURM_JOB_ID:-none}" 2>/dev/null | sed -n 's/^[[:space:]]*Command=\([^[:space:]]*\).*/\1/p' | head -n1)")" \
-        "${SLURM_SUBMIT_DIR:-$PWD}/slurm" "$(dirname "$0")"; do
-        if [[ -r $d/vibrobed_job.sh ]]; then job_lib=$d/vibrobed_job.sh; break; fi
-    done
-fi
-[[ -r ${job_lib:-} ]] || { echo "$SCRIPT_NAME: error: cannot find slurm/vibrobed_job.sh (set VIBROBED_JOB_LIB)" >&2; exit 2; }
+# The job library lies next to the submitted script; Slurm runs a copy of this
+# script from its spool directory, so ask Slurm where the original is.
+for job_lib in "${VIBROBED_JOB_LIB:-}" \
+    "$(dirname "$(scontrol show job "${SLURM_JOB_ID:-none}" 2>/dev/null | sed -n 's/^[[:space:]]*Command=\([^[:space:]]*\).*/\1/p' | head -n1)")/vibrobed_job.sh" \
+    "${SLURM_SUBMIT_DIR:-$PWD}/slurm/vibrobed_job.sh" "$(dirname "$0")/vibrobed_job.sh"; do
+    [[ -r $job_lib ]] && break
+done
 # shellcheck source=slurm/vibrobed_job.sh
-source "$job_lib"
+source "$job_lib" || { echo "$SCRIPT_NAME: error: cannot find slurm/vibrobed_job.sh (set VIBROBED_JOB_LIB)" >&2; exit 2; }
 
 job_environment
 job_traps
