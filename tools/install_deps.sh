@@ -17,7 +17,7 @@ packages=(
   clang clang-tidy help2man chromium   # clang: tools/fuzz.sh (libFuzzer)
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then
-  packages+=(slurmctld slurmd slurm-client munge)
+  packages+=(slurmctld slurmd slurm-client munge iproute2)
 fi
 
 missing=()
