@@ -90,6 +90,12 @@ int main(int argc, char** argv) {
   resume_cmd->add_option("archive", archive_path, "campaign archive")->required();
   add_runner_options(resume_cmd);
 
+  auto* extend_cmd = cli.add_subcommand(
+      "extend", "grow an archive by more replicas or new axis values (a campaign file that only adds those)");
+  extend_cmd->add_option("archive", archive_path, "campaign archive")->required();
+  extend_cmd->add_option("campaign", campaign_file, "the grown campaign file (TOML)")->required();
+  add_runner_options(extend_cmd);
+
   campaign::RerunSelection selection;
   auto* rerun_cmd = cli.add_subcommand("rerun", "rerun cases into the same archive and recompute the aggregates");
   rerun_cmd->add_option("archive", archive_path, "campaign archive")->required();
@@ -137,5 +143,6 @@ int main(int argc, char** argv) {
                            runner);
   }
   if (resume_cmd->parsed()) return campaign::Resume(world, archive_path, runner);
+  if (extend_cmd->parsed()) return campaign::Extend(world, archive_path, campaign_file, runner);
   return campaign::Rerun(world, archive_path, selection, runner);
 }

@@ -186,6 +186,12 @@ class Archive {
   std::vector<std::uint64_t> ReadStateHashes() const;
   std::vector<double> ReadColumn(const std::string& dataset) const;  // f64 [cases] or flattened
 
+  // vibrobed extend. Collective: /attempts and /runs grown to at least these rows.
+  void GrowExtensible(std::int64_t attempt_rows, std::int64_t run_rows);
+  // Rank 0 alone: every case row, attempt and run of the archive at `old_path`
+  // copied to the same index here (every dataset here at least as large).
+  void CopyRowsFrom(const std::string& old_path);
+
   // Collective: H5Fflush (all ranks must call).
   void Flush();
   // Collective.

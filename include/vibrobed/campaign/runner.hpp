@@ -38,6 +38,10 @@ struct RerunSelection {
 int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options);
 int Resume(const boost::mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options);
+// Grows the archive to `campaign_file`, which may only add replicas and append
+// axis values (scene::CheckExtension), and runs the new cases.
+int Extend(const boost::mpi::communicator& comm, const std::string& archive_path, const std::string& campaign_file,
+           const RunnerOptions& options);
 int Rerun(const boost::mpi::communicator& comm, const std::string& archive_path, const RerunSelection& selection,
           const RunnerOptions& options);
 
