@@ -13,7 +13,7 @@
 // contacts:   worst and mean error over 32 contact starts spread across one
 //             step, of the restitution coefficient and the contact time of a
 //             disc against an immovable vessel disc, two free discs and a disc
-//             on the plate, against the analytic values of SPEC 2.
+//             on the plate, against the analytic values of docs/MODEL.md §2.
 // trajectory: the paper case (Gamma 5, omega 3, Dc 30, seed 1) settled once at
 //             dt = 1e-3 (Verlet), optionally vibrated --warm periods, then run
 //             --periods periods from that same state with each integrator and
@@ -120,7 +120,7 @@ Options Parse(int argc, char** argv) {
   return o;
 }
 
-// ---- Single contacts (SPEC 2, as tests/core/contact_test.cpp) ----
+// ---- Single contacts (docs/MODEL.md §2, as tests/core/contact_test.cpp) ----
 
 using experiments::Bounce;
 using experiments::Collide;

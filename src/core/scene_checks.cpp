@@ -8,10 +8,10 @@ namespace vibrobed {
 namespace {
 // Close packing of equal discs: at most 6 touching neighbours.
 constexpr double kMaxContacts = 6.0;
-// Area per settled grain, from the SPEC's 200 grains over a clear width of 87
+// Area per settled grain, from the model's (docs/MODEL.md) 200 grains over a clear width of 87
 // settling to a surface of about 80.
 constexpr double kSettledAreaPerPoeschelGrain = 35.0;
-// Vibration dilates the bed (SPEC: surface 80 -> up to 100).
+// Vibration dilates the bed (docs/MODEL.md: surface 80 -> up to 100).
 constexpr double kVibratedDilation = 1.25;
 }  // namespace
 

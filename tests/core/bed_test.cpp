@@ -1,4 +1,4 @@
-// Whole-bed checks (SPEC 8): the settled bed's force balance and surface
+// Whole-bed checks (docs/MODEL.md §8): the settled bed's force balance and surface
 // height, lift-off of a single grain from the vibrating bottom, mirror symmetry.
 #include <gtest/gtest.h>
 
@@ -71,7 +71,7 @@ TEST(BedStatic, ForceBalanceAndSurfaceWithoutTube) {
               b.now, b.mean, kWeight, b.ke, levels.z_outside);
   EXPECT_NEAR(b.now, kWeight, 0.01 * kWeight);
   EXPECT_NEAR(b.mean, kWeight, 0.01 * kWeight);
-  // SPEC 8: surface (no tube, m = 15) ~ 74-80.
+  // docs/MODEL.md §8: surface (no tube, m = 15) ~ 74-80.
   EXPECT_GE(levels.z_outside, 74.0);
   EXPECT_LE(levels.z_outside, 80.0);
 }
@@ -163,7 +163,7 @@ const Variant kVariants[] = {
     {"Poeschel grain on vessel discs", GrainShape::kPoeschel, WallKind::kDiscs},
 };
 
-// SPEC 8: at Gamma = 0.8 the vessel never accelerates downwards faster than
+// docs/MODEL.md §8: at Gamma = 0.8 the vessel never accelerates downwards faster than
 // 0.8 g, so the grain keeps pressing on the bottom with at least 0.2 of its weight.
 TEST(LiftOff, NeverLeavesAtGammaPointEight) {
   for (const Variant& v : kVariants) {
@@ -178,7 +178,7 @@ TEST(LiftOff, NeverLeavesAtGammaPointEight) {
   }
 }
 
-// SPEC 8: at Gamma = 2 the grain first loses contact where the vessel's
+// docs/MODEL.md §8: at Gamma = 2 the grain first loses contact where the vessel's
 // downward acceleration reaches g: a omega^2 sin(omega t) = g, sin = 1 / Gamma,
 // phase pi / 6 for a rigid grain on a rigid bottom.
 TEST(LiftOff, FirstLeavesNearSinEqualsOneOverGamma) {

@@ -1,4 +1,4 @@
-// Blow-up guards of a running case (SPEC 7.3): a case that goes non-finite,
+// Blow-up guards of a running case (docs/MODEL.md §7.3): a case that goes non-finite,
 // tears a grain, loses a grain or (when the energy is measured) gains energy
 // beyond its budget ends with status kFailed, the reason and the step. Each
 // failure mode is forced here by a SceneDef the parser would refuse (a NaN, a
@@ -84,7 +84,7 @@ TEST(BlowUpGuard, HugeTimeStepFailsDuringSettling) {
 
 // Guards against: a torn grain (an internal spring strained beyond
 // run.torn_strain) going unnoticed. Set directly: one ring disc pulled out to
-// twice its rest distance (strain 1.0 > 0.5, the SPEC's criterion).
+// twice its rest distance (strain 1.0 > 0.5, the model's (docs/MODEL.md) criterion).
 TEST(BlowUpGuard, DeformedGrainIsTorn) {
   SceneDef s = scenes::Bare(1, GrainShape::kPoeschel);
   ASSERT_EQ(s.run.torn_strain, 0.5);
@@ -182,7 +182,7 @@ TEST(BlowUpGuard, TransientTearFailsTheCase) {
 }
 
 // Guards against: grains that left the vessel staying in the case (they gain
-// energy on the unbounded plate and corrupt the flow count, SPEC 3). Grains
+// energy on the unbounded plate and corrupt the flow count, docs/MODEL.md §3). Grains
 // started 200 below the bottom row, with no plate to push them back, fall away.
 TEST(BlowUpGuard, GrainsOutsideTheVesselFailTheCase) {
   SceneDef s = Unsettled(10);

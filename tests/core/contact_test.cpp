@@ -1,5 +1,5 @@
 // Restitution coefficient and contact time of single binary collisions
-// (SPEC 2 and 8): one disc against an immovable vessel disc, two free discs,
+// (docs/MODEL.md §2 and 8): one disc against an immovable vessel disc, two free discs,
 // one disc on the one-sided plate. Both integrators, three time steps.
 #include <gtest/gtest.h>
 
@@ -62,7 +62,7 @@ TEST_P(Restitution, MatchesSpecAndConvergesWithDt) {
     std::printf("[%s, %s] dt %.4e  |e - e_ref| %.3e  |t - t_ref|/t_ref %.3e\n", Name(target),
                 integrator == Integrator::kVerlet ? "Verlet" : "Gear", errs[k].dt, errs[k].e, errs[k].time);
   }
-  // SPEC 5/8: within 3e-3 at dt = 1e-3 (absolute for e, relative for the contact time).
+  // docs/MODEL.md §5/8: within 3e-3 at dt = 1e-3 (absolute for e, relative for the contact time).
   EXPECT_LT(errs[0].e, 3e-3);
   EXPECT_LT(errs[0].time, 3e-3);
   // Converging: each halving of dt must reduce the worst error.
@@ -77,7 +77,7 @@ INSTANTIATE_TEST_SUITE_P(AllTargets, Restitution,
                                             ::testing::Values(Integrator::kVerlet, Integrator::kGear)),
                          CaseName);
 
-// SPEC 8: a sub-particle dropped on the undamped plate rebounds to its height.
+// docs/MODEL.md §8: a sub-particle dropped on the undamped plate rebounds to its height.
 TEST(Plate, DroppedParticleReboundsToItsHeight) {
   for (Integrator integrator : {Integrator::kVerlet, Integrator::kGear}) {
     SceneDef s = scenes::Bare(1, GrainShape::kDisc);
@@ -104,7 +104,7 @@ TEST(Plate, DroppedParticleReboundsToItsHeight) {
                 integrator == Integrator::kVerlet ? "Verlet" : "Gear", h, apex, (apex - h) / h, lowest);
     // The energy error of one plate contact is O(dt); the contact-test errors in e
     // (~1.3e-4 at v0 = 1, dt = 1e-3) give a height error of ~2.6e-4; 1e-3 is the
-    // bound (3 times the e tolerance of SPEC 5 would be 6e-3).
+    // bound (3 times the e tolerance of docs/MODEL.md §5 would be 6e-3).
     EXPECT_NEAR(apex, h, 1e-3 * h);
     // Penetration: v0 / sqrt(k') = sqrt(2 g h / 1200) = 0.286 plus the gravity sag g/k'.
     EXPECT_NEAR(-lowest, std::sqrt(2 * 9.8 * h / 1200.0 + std::pow(9.8 / 1200.0, 2)) + 9.8 / 1200.0, 2e-3);
@@ -113,7 +113,7 @@ TEST(Plate, DroppedParticleReboundsToItsHeight) {
 
 // One overlap of depth delta per pair class, everything else apart: the force
 // on the overlapping sub-particles is k delta along the line of centres, with
-// the SPEC 2 rest lengths c-c 6, c-r 3.5, r-r 1, c-v 4.5, r-v 2.
+// the docs/MODEL.md §2 rest lengths c-c 6, c-r 3.5, r-r 1, c-v 4.5, r-v 2.
 TEST(ContactLaw, RestLengthsPerPairClass) {
   constexpr double kDelta = 0.01;
   constexpr double kPi = std::numbers::pi;
@@ -170,7 +170,7 @@ TEST(ContactLaw, RestLengthsPerPairClass) {
 }
 
 // The plate and the side backstops act on sub-particle centres with k' = 1200,
-// the plate only below the bottom line (SPEC 2, 3).
+// the plate only below the bottom line (docs/MODEL.md §2, 3).
 TEST(ContactLaw, PlateAndContainmentAreOneSided) {
   SceneDef s = scenes::Bare(4, GrainShape::kDisc);
   s.plate.enabled = true;
@@ -189,7 +189,7 @@ TEST(ContactLaw, PlateAndContainmentAreOneSided) {
   EXPECT_NEAR(world.wall_vertical_force(), 12.0, 1e-9);
 }
 
-// SPEC 2: the dashpot is not clipped by default; a separating pair with a
+// docs/MODEL.md §2: the dashpot is not clipped by default; a separating pair with a
 // small overlap attracts. With clip_tensile the contact never attracts.
 TEST(ContactLaw, DashpotTensileUnlessClipped) {
   for (bool clip : {false, true}) {
@@ -206,7 +206,7 @@ TEST(ContactLaw, DashpotTensileUnlessClipped) {
   }
 }
 
-// SPEC 2: a pair closer than 1e-12 is skipped, so coincident centres give no NaN.
+// docs/MODEL.md §2: a pair closer than 1e-12 is skipped, so coincident centres give no NaN.
 TEST(ContactLaw, CoincidentPairIsSkipped) {
   SceneDef s = scenes::Bare(2, GrainShape::kDisc);
   World world(s);

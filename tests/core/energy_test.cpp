@@ -1,4 +1,4 @@
-// Energy accounting (SPEC 8): conservation without damping, the budget
+// Energy accounting (docs/MODEL.md §8): conservation without damping, the budget
 // E + dissipated - wall work with damping and with the vessel vibrating.
 #include <gtest/gtest.h>
 
@@ -100,7 +100,7 @@ TEST(Energy, ConservedWithoutDampingVesselAtRest) {
     EXPECT_GT(d.contacts_seen, 1000) << "the bed must actually collide with the vessel";
     EXPECT_GT(d.grain_contacts_seen, 20) << "the grains must collide with each other";
     EXPECT_EQ(d.dissipated, 0.0);  // gamma = 0: no dashpot anywhere
-    // SPEC 8: relative energy error < 1e-3 over 1e5 steps.
+    // docs/MODEL.md §8: relative energy error < 1e-3 over 1e5 steps.
     EXPECT_LT(d.max_abs / std::abs(d.e0), 1e-3);
   }
 }

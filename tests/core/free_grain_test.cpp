@@ -1,4 +1,4 @@
-// One free Poeschel grain (SPEC 1, 8): normal modes of the spring frame, the
+// One free Poeschel grain (docs/MODEL.md §1, 8): normal modes of the spring frame, the
 // stiffness-proportional damping of the dashpots, momentum conservation.
 #include <gtest/gtest.h>
 
@@ -57,7 +57,7 @@ void Matrices(double gamma, std::vector<double>& k_matrix, std::vector<double>& 
   }
 }
 
-// SPEC 8: omega^2 / k = {1, (5 - sqrt5)/2, 2, 3, (5 + sqrt5)/2}; with the
+// docs/MODEL.md §8: omega^2 / k = {1, (5 - sqrt5)/2, 2, 3, (5 + sqrt5)/2}; with the
 // square frame's multiplicities (the golden-ratio pair is doubly degenerate:
 // 7 internal modes) and 3 zero modes.
 std::vector<double> ExpectedEigenvalues() {

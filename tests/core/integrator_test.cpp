@@ -1,4 +1,4 @@
-// Velocity Verlet against the Gear predictor-corrector (SPEC 5): both converge
+// Velocity Verlet against the Gear predictor-corrector (docs/MODEL.md §5): both converge
 // to the same trajectory through contacts as dt shrinks; the observed orders on
 // a smooth problem.
 #include <gtest/gtest.h>

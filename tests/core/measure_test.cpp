@@ -1,4 +1,4 @@
-// Measurements on hand-built configurations and scripted trajectories (SPEC 7):
+// Measurements on hand-built configurations and scripted trajectories (docs/MODEL.md §7):
 // surface levels z_i, z_o and their fractional-rank rule; the cell flow tracker
 // (signed face crossings, I, gross crossings, flow and displacement fields);
 // the vessel frame against the lab frame at the strobes.

@@ -29,18 +29,18 @@ TEST(PaperCaseLong, HealthyAndBudgetClosedAtGamma7Omega3) {
   std::printf("  max overlaps: c-c %.3f c-r %.3f r-r %.3f c-v %.3f r-v %.3f plate %.3f\n", m.max_overlap[0],
               m.max_overlap[1], m.max_overlap[2], m.max_overlap[3], m.max_overlap[4], m.max_overlap[5]);
   // The case fails when a spring strain exceeds the scene's torn_strain (0.9 for
-  // maeno1995, a documented deviation from SPEC 7.3's 0.5); report it.
+  // maeno1995, a documented deviation from docs/MODEL.md §7.3's 0.5); report it.
   EXPECT_LT(m.max_spring_strain, s.run.torn_strain);
   // With side containment on, centres only poke past the soft backstops and
   // the plate for a moment (1 seen at a strobe); an escaped grain stays out
-  // and, with more escaping, would push this up. Recorded, not a failure (SPEC 3).
+  // and, with more escaping, would push this up. Recorded, not a failure (docs/MODEL.md §3).
   EXPECT_LE(m.max_grains_outside, 3);
   // Energy budget of the whole case: an O(dt^2) drift of order 1e-3 of the
   // energy turned over (see energy_test); 1e-2 flags a missing power term.
   EXPECT_LT(m.energy_residual, 1e-2);
   EXPECT_EQ(r.delta_z.size(), 40u);
   EXPECT_GT(r.I, 0.0);
-  // SPEC 7.3: 100-160 of 800 ring discs tunnel at omega = 3; far more means a broken contact law.
+  // docs/MODEL.md §7.3: 100-160 of 800 ring discs tunnel at omega = 3; far more means a broken contact law.
   EXPECT_LT(m.max_tunnelling, 400);
 }
 

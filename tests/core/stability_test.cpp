@@ -5,7 +5,7 @@
 // vessel and close its energy budget. Measured values are printed (max strain,
 // energy residual, runtime) so they can be reported; see docs/ACCURACY.md.
 //
-// About "intact": SPEC 7.3 calls a grain torn above strain 0.5, but this soft
+// About "intact": docs/MODEL.md §7.3 calls a grain torn above strain 0.5, but this soft
 // model compresses centre-ring springs to 0.51-0.74 against the rough side
 // walls at Gamma 5-7, omega 3 and recovers; the paper scenes use torn_strain
 // 0.9 (campaigns/scenes/maeno1995.toml). The tests assert the scene's
@@ -49,7 +49,7 @@ constexpr double kResidualAtDefaultDt = 1e-2;
 
 // At most a few grain centres poke past the soft side backstops or the plate
 // at a strobe (1 seen at Gamma 7, omega 3); an escaped grain stays out, and
-// grains far outside fail the case (CheckHealth). Recorded, SPEC 3.
+// grains far outside fail the case (CheckHealth). Recorded, docs/MODEL.md §3.
 constexpr int kMaxOutsideAtAStrobe = 3;
 
 SceneDef Paper(double gamma, double omega, double dc) {

@@ -25,7 +25,7 @@ struct Snapshot {
   std::vector<double> x, z, vx, vz;  // all mobile sub-particles, lab frame
 };
 
-// SPEC 7.3 diagnostics.
+// docs/MODEL.md §7.3 diagnostics.
 struct CaseMonitors {
   std::array<double, kPairClassCount> max_overlap{};
   double max_spring_strain = 0.0;

@@ -1,4 +1,4 @@
-// The initial-state protocol of SPEC section 6: lattice fill with extended
+// The initial-state protocol of docs/MODEL.md section 6: lattice fill with extended
 // side walls, settle with drag, settle free, optional pre-shake, then remove
 // the extension and put the clock at t = 0 with the case's drive.
 #pragma once

@@ -6,7 +6,7 @@
 
 namespace vibrobed {
 
-// Pair classes for monitors (SPEC 7.3). Discs of disc scenes count as centres.
+// Pair classes for monitors (docs/MODEL.md §7.3). Discs of disc scenes count as centres.
 enum PairClass : int {
   kCentreCentre = 0,
   kCentreRing = 1,

@@ -29,7 +29,7 @@ double ActualDt(const SceneDef& scene);
 double DrivePeriod(const SceneDef& scene);
 
 // Expected height of the highest grain centre of the vibrated bed, from the
-// packing of the settled bed (SPEC: 200 grains in Dv = 90 settle to 74-80).
+// packing of the settled bed (docs/MODEL.md: 200 grains in Dv = 90 settle to 74-80).
 double ExpectedTopGrainHeight(const SceneDef& scene);
 
 }  // namespace vibrobed

@@ -1,7 +1,7 @@
 // Definition structs for one simulation (Box2D b2WorldDef style).
 //
 // A parsed scene file becomes a SceneDef; the core never parses text. Every
-// default is the value of ../shared/SPEC.md (paper units: lengths as in the
+// default is the value of docs/MODEL.md (paper units: lengths as in the
 // paper, sub-particle mass 1, g = 9.8). An effect that is not enabled is
 // neither built nor evaluated by the World.
 #pragma once
@@ -70,7 +70,7 @@ struct TubeDef {
   bool enabled = false;  // true iff the scene has a [tube] section
   double dc = 30.0;      // centre-line distance of the columns
   double hs = 45.0;      // height of the lowest tube sub-particle
-  double hc = 105.0;     // column length (SPEC: 105, not the paper's 10.5)
+  double hc = 105.0;     // column length (docs/MODEL.md: 105, not the paper's 10.5)
   // false: the columns are not simulated, but dc, hs and hc still say where
   // delta z is measured. The no-tube control of a tube case.
   bool columns = true;
@@ -82,7 +82,7 @@ struct PlateDef {
   double k = 1200.0;    // k' = 2k
 };
 
-// Side backstops F_x = k' max(0, -x) + k' min(0, Dv - x) [SPEC deviation].
+// Side backstops F_x = k' max(0, -x) + k' min(0, Dv - x) [deviation, docs/MODEL.md].
 struct ContainmentDef {
   bool enabled = true;  // effect "side_containment"
   double k = 1200.0;
@@ -104,7 +104,7 @@ struct RunDef {
   double torn_strain = 0.5;        // a grain with an internal spring strained beyond this is torn: the case fails
 };
 
-// Initial-state protocol (SPEC section 6).
+// Initial-state protocol (docs/MODEL.md section 6).
 struct InitDef {
   double lattice_spacing = 8.6;
   double lattice_z0 = 6.0;
@@ -125,11 +125,11 @@ struct NeighbourDef {
   double skin = 1.0;  // Verlet list skin; rebuild when any particle moved > skin / 2
 };
 
-// Measurements are only run when named (SPEC section 7).
+// Measurements are only run when named (docs/MODEL.md section 7).
 struct MeasureDef {
   bool delta_z = false;                 // z_i, z_o, delta_z at every strobe
   bool flow = false;                    // cell crossings, I, flow field, displacement field
-  bool monitors = false;                // SPEC 7.3 diagnostics (max overlaps, tunnelling, ...)
+  bool monitors = false;                // docs/MODEL.md §7.3 diagnostics (max overlaps, tunnelling, ...)
   bool energy = false;                  // energy budget (KE, potentials, dissipation, wall work)
   int snapshot_every = 0;               // snapshot of all sub-particles every K periods, 0: never
   std::vector<double> snapshot_phases;  // phases in [0, 1) of every period to snapshot at

@@ -1,4 +1,4 @@
-// One binary collision, as a scene and its measurement (SPEC 2 and 8): a disc
+// One binary collision, as a scene and its measurement (docs/MODEL.md §2 and 8): a disc
 // against an immovable vessel disc, two free discs head on, or a disc on the
 // one-sided plate. Shared by the contact tests and the accuracy benchmark,
 // like the scene builders.
@@ -13,7 +13,7 @@ enum class ContactTarget { kWallDisc, kFreeDisc, kPlate };
 // "wall_disc", "free_discs", "plate".
 const char* ContactTargetName(ContactTarget target);
 
-// Restitution coefficient e and contact time of the SPEC's law:
+// Restitution coefficient e and contact time of the model's (docs/MODEL.md) law:
 // e = exp(-pi gamma_eff / (2 omega_d)), time pi / omega_d,
 // omega_d = sqrt(k / mu - (gamma / 2 mu)^2), k = 600, gamma = 2, m = 1
 // (mu = 1 against the wall disc, 1/2 for two free discs; the plate is undamped, k' = 1200).

@@ -23,7 +23,7 @@ namespace vibrobed {
 
 enum Body : int { kVesselBody = 0, kExtensionBody = 1, kTubeBody = 2, kBodyCount = 3 };
 
-// Energy budget (SPEC 8): Total() + dissipated - wall_work is constant.
+// Energy budget (docs/MODEL.md §8): Total() + dissipated - wall_work is constant.
 struct EnergyAccount {
   double kinetic = 0.0;
   double gravity = 0.0;     // m g z summed
@@ -34,7 +34,7 @@ struct EnergyAccount {
   double Budget() const { return Total() + dissipated - wall_work; }
 };
 
-// Running diagnostics gathered inside the force loops (SPEC 7.3).
+// Running diagnostics gathered inside the force loops (docs/MODEL.md §7.3).
 struct ForceMonitors {
   std::array<double, kPairClassCount> max_overlap{};
   double max_spring_strain = 0.0;    // max |d - l| / l of internal springs

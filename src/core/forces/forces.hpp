@@ -27,7 +27,7 @@ struct ForceSums {
   double elastic = 0.0, lost = 0.0, gained = 0.0, wall_fz = 0.0;
 };
 
-// SPEC: pairs closer than 1e-12 are skipped (no direction).
+// docs/MODEL.md: pairs closer than 1e-12 are skipped (no direction).
 constexpr double kMinDistance2 = 1e-24;
 
 // Internal springs of every five-disc grain (the fixed pattern of

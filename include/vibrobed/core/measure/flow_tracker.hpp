@@ -1,4 +1,4 @@
-// Convective flow between cells of the vessel frame (SPEC 7.2).
+// Convective flow between cells of the vessel frame (docs/MODEL.md §7.2).
 //
 // Every grain's cell is tracked at every step of the measurement window; each
 // face a grain passes is a signed crossing. I = sum over faces of |net flux|,

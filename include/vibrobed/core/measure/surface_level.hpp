@@ -1,4 +1,4 @@
-// Surface levels inside and outside the tube and their difference (SPEC 7.1).
+// Surface levels inside and outside the tube and their difference (docs/MODEL.md §7.1).
 #pragma once
 
 #include <limits>
