@@ -58,7 +58,6 @@ if(NOT VIBROBED_CORE_ONLY)
 endif()
 if(VIBROBED_BUILD_TESTS)
   add_subdirectory(tests)
-  add_subdirectory(bench)
 endif()
 
 # Installation (GNUInstallDirs): the executable, man page and bash completion

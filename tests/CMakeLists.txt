@@ -13,6 +13,7 @@ set(VIBROBED_MPI_TEST_ENV
     OMPI_MCA_pml=ob1)
 
 add_subdirectory(core)
+add_subdirectory(bench)  # benchmarks and studies (Google Benchmark): measured, never timed as tests
 file(GLOB _scene_tests ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
 if(_scene_tests)
   add_subdirectory(scene)

@@ -1,6 +1,6 @@
 """Work-precision study: what accuracy costs in time (docs/ACCURACY.md).
 
-Drives build/bench/accuracy (single contacts, trajectory divergence, energy
+Drives build/tests/bench/accuracy (single contacts, trajectory divergence, energy
 budget residual, neighbour skin) and the CLI `vibrobed run SCENE --set k=v
 --json` (delta z and I over seed replicas as functions of dt), runs a small
 campaign for the replica count study (`mpirun vibrobed sweep`), and writes
@@ -179,7 +179,7 @@ def stage_bounds(args) -> None:
 # ---------------------------------------------------------------- bench stages
 
 def stage_bench(args, mode: str, extra: list[str]) -> None:
-    exe = os.path.join(args.build, "bench", "accuracy")
+    exe = os.path.join(args.build, "tests", "bench", "accuracy")
     if not os.access(exe, os.X_OK):
         sys.exit(f"accuracy: {exe} not found: build the 'accuracy' target first")
     log(f"{mode}: {exe} {mode} {' '.join(extra)}")

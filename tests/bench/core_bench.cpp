@@ -1,6 +1,6 @@
 // Core throughput benchmarks. Each benchmark starts from a state prepared once
 // (settling is not timed) and times whole vibration periods.
-//   build/bench/core_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/tests/bench/core_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -103,7 +103,7 @@ void BM_PaperCaseEffect(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperCaseEffect)->DenseRange(kFull, kGear)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// The disc scene compared with LAMMPS (bench/peer_bench.py, bench/LAMMPS.md): N
+// The disc scene compared with LAMMPS (tests/bench/peer_bench.py, tests/bench/LAMMPS.md): N
 // discs, settled 10 periods, timed 5 periods. Second argument: the neighbour
 // skin in tenths (10 = the scene's default 1.0; LAMMPS runs with neighbor 3.0).
 void BM_Discs(benchmark::State& state) {

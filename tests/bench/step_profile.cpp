@@ -3,9 +3,9 @@
 // sub-particle step and per pair evaluation. Times whole vibration periods of a
 // state settled once (settling is not timed), like core_bench.
 //
-//   build/bench/step_profile --scene paper              # the paper's case, 40 periods, flow tracked
-//   build/bench/step_profile --scene discs --n 4000     # the LAMMPS comparison scene
-//   build/bench/step_profile --scene discs --n 1000 --skin 2.0 --json
+//   build/tests/bench/step_profile --scene paper              # the paper's case, 40 periods, flow tracked
+//   build/tests/bench/step_profile --scene discs --n 4000     # the LAMMPS comparison scene
+//   build/tests/bench/step_profile --scene discs --n 1000 --skin 2.0 --json
 //
 // Options: --scene paper|discs, --n N (discs), --warm P (settling periods,
 // default 5 for paper, 10 for discs), --periods P (timed, default 40 / 5),

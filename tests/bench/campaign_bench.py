@@ -8,7 +8,7 @@
   3. parallel efficiency of the quick campaign on the machine's cores:
      T(1 rank) / (cores x T(cores + 1 ranks)), repeated --repeat times (median).
 
-Usage: bench/campaign_bench.py [--vibrobed build/src/app/vibrobed] [--repeat 1] [--skip-efficiency]
+Usage: tests/bench/campaign_bench.py [--vibrobed build/src/app/vibrobed] [--repeat 1] [--skip-efficiency]
 """
 import argparse
 import os
@@ -21,7 +21,7 @@ import time
 import h5py
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/bench/ -> the repository
 
 TINY = """[campaign]
 name = "tiny"

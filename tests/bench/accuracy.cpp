@@ -1,9 +1,9 @@
 // Work-precision measurements of the serial core: what accuracy costs in time
 // (docs/ACCURACY.md; python3 -m vibrobed.studies.accuracy drives it and plots the result).
 //
-//   build/bench/accuracy contacts   [--dts LIST]
-//   build/bench/accuracy trajectory [--dts LIST] [--periods P] [--warm P] [--ref-factor F]
-//   build/bench/accuracy skin       [--skins LIST] [--periods P] [--warm P] [--check-steps N] [--repeat R]
+//   build/tests/bench/accuracy contacts   [--dts LIST]
+//   build/tests/bench/accuracy trajectory [--dts LIST] [--periods P] [--warm P] [--ref-factor F]
+//   build/tests/bench/accuracy skin       [--skins LIST] [--periods P] [--warm P] [--check-steps N] [--repeat R]
 //
 // Every mode prints one CSV table (header first) on stdout, progress on stderr.
 // LIST is comma separated. Costs are CPU seconds of this process

@@ -2,18 +2,18 @@
 """Peer benchmark: the disc scene in vibrobed and in LAMMPS, side by side.
 
 Runs the same scene (campaigns/scenes/discs.toml, scenes::Discs(N); mapping in
-bench/LAMMPS.md, LAMMPS input bench/lammps/discs.in) for N = 1000, 4000, 16000
+tests/bench/LAMMPS.md, LAMMPS input tests/bench/lammps/discs.in) for N = 1000, 4000, 16000
 discs, vibrobed and LAMMPS alternating, one core each (taskset), REPS runs of
 each. Both settle 10 vibration periods from the 40-row lattice and then time 5
 periods (5235 steps). Prints atom-steps per second over the timed steps only,
 by wall clock and by CPU time (the CPU rate is the one to trust on a loaded
 machine), and the median ratio vibrobed / LAMMPS.
 
-  bench/peer_bench.py --build build-perf                  # Google Benchmark BM_Discs, skin 1.0 and 3.0
-  bench/peer_bench.py --build build-perf --n 1000 --reps 3
-  bench/peer_bench.py --vibrobed-cli build-full/src/app/vibrobed   # `vibrobed run --json` (wall clock only)
+  tests/bench/peer_bench.py --build build-perf                  # Google Benchmark BM_Discs, skin 1.0 and 3.0
+  tests/bench/peer_bench.py --build build-perf --n 1000 --reps 3
+  tests/bench/peer_bench.py --vibrobed-cli build-full/src/app/vibrobed   # `vibrobed run --json` (wall clock only)
 
-vibrobed side: bench/core_bench BM_Discs/n:N/skin10:S (settles 10 periods
+vibrobed side: tests/bench/core_bench BM_Discs/n:N/skin10:S (settles 10 periods
 untimed, times 5; real and CPU time from its JSON), or with --vibrobed-cli the
 CLI on campaigns/scenes/discs.toml (10 transient periods, 20 timed; its
 sub_particle_steps_per_s is wall clock over the timed phase).
@@ -33,7 +33,7 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/bench/ -> the repository
 ROWS = 40          # lattice rows (init.lattice_rows)
 SPACING = 8.6      # init.lattice_spacing
 Z0 = 6.0           # init.lattice_z0
@@ -75,7 +75,7 @@ def run_lammps(lmp, workdir, n, cpu):
     data = os.path.join(workdir, "discs_%d.data" % n)
     if not os.path.exists(data):
         write_lattice(data, n)
-    cmd = pinned(cpu, [lmp, "-in", os.path.join(ROOT, "bench", "lammps", "discs.in"), "-log", "none",
+    cmd = pinned(cpu, [lmp, "-in", os.path.join(ROOT, "tests", "bench", "lammps", "discs.in"), "-log", "none",
                        "-var", "data", data, "-var", "width", "%.6f" % width(n),
                        "-var", "settle", str(SETTLE_PERIODS * STEPS_PER_PERIOD),
                        "-var", "timed", str(TIMED_PERIODS * STEPS_PER_PERIOD)])
@@ -142,7 +142,7 @@ def loadavg():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", default="build-perf", help="vibrobed build directory with bench/core_bench")
+    ap.add_argument("--build", default="build-perf", help="vibrobed build directory with tests/bench/core_bench")
     ap.add_argument("--vibrobed-cli", help="use `vibrobed run ... --json` (this binary) instead of core_bench")
     ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp", help="LAMMPS binary")
     ap.add_argument("--n", type=int, nargs="+", default=[1000, 4000, 16000])
@@ -155,7 +155,7 @@ def main():
     args = ap.parse_args()
 
     vib_cpu, lmp_cpu = (int(c) for c in args.cpus.split(","))
-    core_bench = os.path.join(args.build, "bench", "core_bench")
+    core_bench = os.path.join(args.build, "tests", "bench", "core_bench")
     if not args.vibrobed_cli and not os.path.exists(core_bench):
         sys.exit("no %s: build it (cmake --build %s --target core_bench)" % (core_bench, args.build))
     variants = ["cli"] if args.vibrobed_cli else ["skin %.1f" % s for s in args.skin]
