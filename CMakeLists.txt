@@ -36,6 +36,7 @@ if(NOT VIBROBED_GIT_COMMIT)
 endif()
 
 find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(VIBROBED_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)

@@ -7,6 +7,9 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Dense>
+
+#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed::testing {
@@ -32,52 +35,36 @@ inline double AngularMomentum(const World& world) {
   return l;
 }
 
-// Eigenvalues of a symmetric matrix (row-major n x n) by cyclic Jacobi
-// rotations; eigenvectors (columns of v, row-major) if asked. Sorted ascending.
-inline std::vector<double> SymmetricEigen(std::vector<double> a, int n, std::vector<double>* vectors = nullptr) {
-  std::vector<double> v(static_cast<std::size_t>(n * n), 0.0);
-  for (int i = 0; i < n; ++i) v[i * n + i] = 1.0;
-  for (int sweep = 0; sweep < 100; ++sweep) {
-    double off = 0.0;
-    for (int p = 0; p < n; ++p)
-      for (int q = p + 1; q < n; ++q) off += a[p * n + q] * a[p * n + q];
-    if (off < 1e-30) break;
-    for (int p = 0; p < n; ++p) {
-      for (int q = p + 1; q < n; ++q) {
-        const double apq = a[p * n + q];
-        if (std::abs(apq) < 1e-300) continue;
-        const double theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
-        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
-        for (int k = 0; k < n; ++k) {  // columns p, q
-          const double akp = a[k * n + p], akq = a[k * n + q];
-          a[k * n + p] = c * akp - s * akq;
-          a[k * n + q] = s * akp + c * akq;
-        }
-        for (int k = 0; k < n; ++k) {  // rows p, q
-          const double apk = a[p * n + k], aqk = a[q * n + k];
-          a[p * n + k] = c * apk - s * aqk;
-          a[q * n + k] = s * apk + c * aqk;
-        }
-        for (int k = 0; k < n; ++k) {
-          const double vkp = v[k * n + p], vkq = v[k * n + q];
-          v[k * n + p] = c * vkp - s * vkq;
-          v[k * n + q] = s * vkp + c * vkq;
-        }
-      }
+// Eigenvalues of a symmetric matrix (row-major n x n), sorted ascending, and
+// the eigenvectors (columns of *vectors, row-major) if asked: Eigen's
+// self-adjoint solver (tridiagonalisation and implicit QL).
+inline std::vector<double> SymmetricEigen(const std::vector<double>& a, int n, std::vector<double>* vectors = nullptr) {
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> m(a.data(), n, n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(
+      m, vectors != nullptr ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
+  std::vector<double> values(solver.eigenvalues().data(), solver.eigenvalues().data() + n);
+  if (vectors != nullptr) {
+    vectors->assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0.0);
+    for (int row = 0; row < n; ++row) {
+      for (int col = 0; col < n; ++col) (*vectors)[static_cast<std::size_t>(row * n + col)] = solver.eigenvectors()(row, col);
     }
   }
-  std::vector<int> order(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](int x, int y) { return a[x * n + x] < a[y * n + y]; });
-  std::vector<double> values(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) values[i] = a[order[i] * n + order[i]];
-  if (vectors) {
-    vectors->assign(static_cast<std::size_t>(n * n), 0.0);
-    for (int col = 0; col < n; ++col)
-      for (int k = 0; k < n; ++k) (*vectors)[k * n + col] = v[k * n + order[col]];
-  }
   return values;
+}
+
+// The paper's case, shrunk: 30 grains, 3 time units of settling, 2 periods,
+// energy measured (shared by the determinism and golden-hash tests).
+inline SceneDef SmallPaperCase(std::uint64_t seed, Integrator integrator = Integrator::kVerlet) {
+  SceneDef s = scenes::Maeno1995(6.0, 4.0, 24.0);
+  s.grains.count = 30;
+  s.init.drag_time = 2.0;
+  s.init.free_settle_time = 1.0;
+  s.run.periods = 2;
+  s.run.transient_periods = 1;
+  s.run.seed = seed;
+  s.run.integrator = integrator;
+  s.measure.energy = true;
+  return s;
 }
 
 }  // namespace vibrobed::testing

@@ -8,24 +8,15 @@
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/scene_builders.hpp"
+#include "core_test_util.hpp"
 #include "vibrobed/core/state_hash.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {
 namespace {
 
-// The paper's case, shrunk: 30 grains, 3 time units of settling, 2 periods.
 SceneDef Quick(std::uint64_t seed, Integrator integrator = Integrator::kVerlet) {
-  SceneDef s = scenes::Maeno1995(6.0, 4.0, 24.0);
-  s.grains.count = 30;
-  s.init.drag_time = 2.0;
-  s.init.free_settle_time = 1.0;
-  s.run.periods = 2;
-  s.run.transient_periods = 1;
-  s.run.seed = seed;
-  s.run.integrator = integrator;
-  s.measure.energy = true;
-  return s;
+  return testing::SmallPaperCase(seed, integrator);
 }
 
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {

@@ -9,23 +9,16 @@
 
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/scene_builders.hpp"
+#include "core_test_util.hpp"
 #include "vibrobed/core/state_hash.hpp"
 
 namespace vibrobed {
 namespace {
 
-// The paper's case shrunk to 30 grains, 3 time units of settling, 2 periods;
-// energy and monitors on, so every force kernel variant runs.
+// The paper's case shrunk (testing::SmallPaperCase, seed 17) with monitors on
+// too, so every force kernel variant runs.
 SceneDef Small(Integrator integrator) {
-  SceneDef s = scenes::Maeno1995(6.0, 4.0, 24.0);
-  s.grains.count = 30;
-  s.init.drag_time = 2.0;
-  s.init.free_settle_time = 1.0;
-  s.run.periods = 2;
-  s.run.transient_periods = 1;
-  s.run.seed = 17;
-  s.run.integrator = integrator;
-  s.measure.energy = true;
+  SceneDef s = testing::SmallPaperCase(17, integrator);
   s.measure.monitors = true;
   return s;
 }
