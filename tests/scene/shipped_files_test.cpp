@@ -47,7 +47,7 @@ TEST(ShippedScenes, Maeno1995IsThePapersCase) {
   EXPECT_TRUE(d.measure.delta_z && d.measure.flow && d.measure.monitors);
   EXPECT_FALSE(d.measure.energy);
   // The paper ran 40 periods from a settled bed; the shipped preparation and
-  // window are the ones the stationarity checks chose (docs/RESULTS.md).
+  // window are the ones the memory diagnostic chose (docs/STATISTICS.md §4).
   EXPECT_EQ(d.run.periods, 80.0);
   EXPECT_EQ(d.run.transient_periods, 20);
   EXPECT_EQ(d.init.preshake_periods, 20);
