@@ -31,7 +31,7 @@ std::string JsonString(const std::string& text) {
   return nlohmann::ordered_json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r) {
+std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const std::vector<std::string>& overrides) {
   using J = nlohmann::ordered_json;
   const CaseMonitors& m = r.monitors;
   J overlap = J::object();
@@ -41,6 +41,38 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r) {
   for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) profile[kPhaseNames[k]] = Number(r.profile.seconds[k]);
   J j;
   j["scene"] = scene.name;
+  // The parameters the case ran with: every --set as given, and the key physics values.
+  J set = J::object();
+  for (const auto& kv : overrides) {
+    const auto eq = kv.find('=');
+    set[kv.substr(0, eq)] = eq == std::string::npos ? "" : kv.substr(eq + 1);
+  }
+  j["params"] = {
+      {"set", set},
+      {"grains", {{"count", scene.grains.count}, {"shape", scene.grains.shape == GrainShape::kPoeschel ? "poeschel" : "disc"}}},
+      {"contact", {{"k", Number(scene.contact.k)}, {"gamma", Number(scene.contact.gamma)}}},
+      {"drive",
+       {{"enabled", scene.drive.enabled},
+        {"gamma", Number(scene.drive.gamma)},
+        {"omega", Number(scene.drive.omega)},
+        {"ramp_periods", Number(scene.drive.ramp_periods)}}},
+      {"tube",
+       {{"enabled", scene.tube.enabled},
+        {"dc", scene.tube.enabled ? Number(scene.tube.dc) : J(nullptr)},
+        {"hs", Number(scene.tube.hs)},
+        {"hc", Number(scene.tube.hc)},
+        {"columns", scene.tube.columns}}},
+      {"run",
+       {{"periods", Number(scene.run.periods)},
+        {"transient_periods", scene.run.transient_periods},
+        {"dt", Number(scene.run.dt)},
+        {"seed", scene.run.seed},
+        {"wall_time_limit_s", Number(scene.run.wall_time_limit_s)},
+        {"torn_strain", Number(scene.run.torn_strain)}}},
+      {"init",
+       {{"preshake_periods", scene.init.preshake_periods},
+        {"preshake_gamma", Number(scene.init.preshake_gamma)},
+        {"preshake_omega", Number(scene.init.preshake_omega)}}}};
   j["status"] = StatusName(r.status);
   j["reason"] = r.reason;
   j["fail_step"] = r.fail_step;

@@ -2,13 +2,16 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "vibrobed/core/case_result.hpp"
 #include "vibrobed/core/scene_def.hpp"
 
 namespace vibrobed::app {
 
-std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& result);
+// `overrides`: the --set arguments ("section.key=value"), echoed under "params".
+std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& result,
+                            const std::vector<std::string>& overrides = {});
 
 // A JSON number, or null for NaN and infinities.
 std::string JsonNumber(double value);

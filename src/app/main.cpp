@@ -1,13 +1,69 @@
 // vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, status.
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <boost/mpi/communicator.hpp>
 #include <boost/mpi/environment.hpp>
 #include <cstdio>
 
 #include "commands.hpp"
+#include "vibrobed/campaign/build_info.hpp"
 #include "vibrobed/campaign/runner.hpp"
 
 namespace {
+
+// Edit distance, for "did you mean".
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The first word that is not an option must be a subcommand; "" when it is
+// one (or there is none), else the one-line complaint with the closest name.
+std::string UnknownSubcommand(int argc, char** argv, const CLI::App& cli) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string word = argv[k];
+    if (word.empty() || word[0] == '-') continue;
+    std::string best;
+    std::size_t best_distance = 3;  // suggest only names within 2 edits
+    for (const CLI::App* sub : cli.get_subcommands([](const CLI::App*) { return true; })) {
+      if (sub->get_name() == word) return "";
+      const std::size_t d = EditDistance(word, sub->get_name());
+      if (d < best_distance) best_distance = d, best = sub->get_name();
+    }
+    std::string text = "unknown command '" + word + "'";
+    if (!best.empty()) text += ", did you mean '" + best + "'?";
+    return text + " (vibrobed --help lists the commands)";
+  }
+  return "";
+}
+
+std::string VersionText() {
+  const vibrobed::campaign::BuildInfo build = vibrobed::campaign::CurrentBuildInfo(false);
+  return std::string("vibrobed ") + VIBROBED_VERSION + " (git " + build.git_commit + (build.git_dirty ? "-dirty" : "") +
+         ", " + VIBROBED_BUILD_TYPE + " build, " + build.compiler + ", HDF5 " + build.hdf5_version + ")";
+}
+
+// The CLI's own messages go through spdlog on stderr as "vibrobed: ...";
+// -v shows debug messages, -q only warnings and errors.
+void SetUpLogging(int verbosity) {
+  auto logger = spdlog::stderr_logger_st("vibrobed");
+  logger->set_pattern("%n: %v");
+  logger->set_level(verbosity > 0 ? spdlog::level::debug : verbosity < 0 ? spdlog::level::warn : spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
 
 std::string JoinArgs(int argc, char** argv) {
   std::string s;
@@ -20,7 +76,12 @@ std::string JoinArgs(int argc, char** argv) {
 int main(int argc, char** argv) {
   using namespace vibrobed;
   CLI::App cli{"vibrobed: a vibrated bed of composite grains with a tube (Maeno 1995), in campaigns"};
-  cli.require_subcommand(1);
+  cli.require_subcommand(0, 1);
+  cli.fallthrough();  // -v, -q also after the subcommand: vibrobed status FILE -q
+  bool show_version = false, verbose = false, quiet = false;
+  cli.add_flag("--version", show_version, "print the version, git commit and build type, and exit");
+  cli.add_flag("-v,--verbose", verbose, "more messages from the command line tool (debug level)");
+  cli.add_flag("-q,--quiet", quiet, "only warnings and errors from the command line tool");
 
   app::RunOptions run;
   long long seed = 0;
@@ -43,6 +104,9 @@ int main(int argc, char** argv) {
   auto* sweep_cmd = cli.add_subcommand("sweep", "run a campaign (use under mpirun; rank 0 schedules)");
   sweep_cmd->add_option("campaign", campaign_file, "campaign file (TOML)")->required();
   auto* sweep_out_opt = sweep_cmd->add_option("--out", sweep_out, "archive path (default: the campaign's output)");
+  bool dry_run = false;
+  sweep_cmd->add_flag("--dry-run", dry_run,
+                      "print the plan (cases, grid, replicas, archive size, cost and time) and create nothing");
   add_runner_options(sweep_cmd);
 
   auto* resume_cmd = cli.add_subcommand("resume", "continue an interrupted campaign (its pending and running cases)");
@@ -56,6 +120,11 @@ int main(int argc, char** argv) {
   auto* case_opt = rerun_cmd->add_option("--case", selection.case_ids, "rerun these case ids");
   auto* where_opt =
       rerun_cmd->add_option("--where", selection.where, "rerun cases matching, e.g. 'gamma==7 && omega==3'");
+  rerun_cmd->add_option("--set", selection.set,
+                        "override a scene key for the rerun cases: section.key=value (repeatable); run-control keys "
+                        "(run.wall_time_limit_s, run.max_dt_fraction) freely, others need --allow-physics-change");
+  rerun_cmd->add_flag("--allow-physics-change", selection.allow_physics_change,
+                      "allow --set of keys that change the physics; the cases are marked modified");
   add_runner_options(rerun_cmd);
 
   bool status_json = false;
@@ -63,13 +132,34 @@ int main(int argc, char** argv) {
   status_cmd->add_option("archive", archive_path, "campaign archive")->required();
   status_cmd->add_flag("--json", status_json, "machine-readable output");
 
+  const std::string unknown = UnknownSubcommand(argc, argv, cli);
+  SetUpLogging(0);
+  if (!unknown.empty()) {
+    spdlog::error("{}", unknown);
+    return campaign::kExitBadInput;
+  }
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
     return code == 0 ? 0 : campaign::kExitBadInput;
   }
+  if (show_version) {
+    std::printf("%s\n", VersionText().c_str());
+    return 0;
+  }
+  if (cli.get_subcommands().empty()) {
+    spdlog::error("a command is required: run, sweep, resume, rerun or status (vibrobed --help)");
+    return campaign::kExitBadInput;
+  }
+  if (verbose && quiet) {
+    spdlog::error("-v and -q contradict each other");
+    return campaign::kExitBadInput;
+  }
+  spdlog::set_level(verbose ? spdlog::level::debug : quiet ? spdlog::level::warn : spdlog::level::info);
   const std::string command_line = JoinArgs(argc, argv);
+  spdlog::debug("{}", VersionText());
+  spdlog::debug("command line: {}", command_line);
   if (run_cmd->parsed()) {
     if (*seed_opt) run.seed = seed;
     if (*run_out_opt) run.out = run_out;
@@ -78,15 +168,19 @@ int main(int argc, char** argv) {
   }
   if (status_cmd->parsed()) return app::PrintStatus(archive_path, status_json);
 
+  if (sweep_cmd->parsed() && dry_run) {
+    return campaign::DryRun(campaign_file, *sweep_out_opt ? std::optional<std::string>(sweep_out) : std::nullopt);
+  }
   if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt) {
-    std::fprintf(stderr, "vibrobed: rerun needs --failed, --case ID... or --where EXPR\n");
+    spdlog::error("rerun needs --failed, --case ID... or --where EXPR");
     return campaign::kExitBadInput;
   }
   // The runner reads an empty expression as "no --where"; given explicitly, it is an error.
   if (rerun_cmd->parsed() && *where_opt && selection.where.empty()) {
-    std::fprintf(stderr, "vibrobed: --where '': empty expression\n");
+    spdlog::error("--where '': empty expression");
     return campaign::kExitBadInput;
   }
+  for (const auto& kv : selection.set) spdlog::debug("rerun override {}", kv);
   runner.command_line = command_line;
   boost::mpi::environment env(boost::mpi::threading::single, true);
   boost::mpi::communicator world;

@@ -192,7 +192,9 @@ int RunOneCase(const RunOptions& o) {
     }
   }
   if (o.json) {
-    std::printf("%s\n", CaseSummaryJson(scene, r).c_str());
+    std::vector<std::string> echoed = o.overrides;
+    if (o.seed) echoed.push_back("run.seed=" + std::to_string(*o.seed));
+    std::printf("%s\n", CaseSummaryJson(scene, r, echoed).c_str());
   } else {
     std::printf("%s: %s%s%s after %ld steps in %.2f s (%.3g sub-particle steps/s)\n", scene.name.c_str(),
                 StatusName(r.status), r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps, r.wall_s,

@@ -1,36 +1,100 @@
-// vibrobed status ARCHIVE: progress, failures by parameter, aggregates. No MPI.
+// vibrobed status ARCHIVE: progress, failures, per-case stationarity, and per
+// grid point the aggregates with their checks (docs/STATISTICS.md). No MPI.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "json_summary.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/core/measure/stationarity.hpp"
 
 namespace vibrobed::app {
 namespace {
 
+using Json = nlohmann::ordered_json;
+
+Json Number(double value) {
+  if (!std::isfinite(value)) return nullptr;
+  return value;
+}
+
+// One letter per aggregate flag bit (AggregateFlag), for the table.
+constexpr char kFlagLetters[] = {'F', 'D', 'M', 'T', 'R', 'X'};
+constexpr int kFlagBits = 6;
+
+// One line per flag, for the legend under the table (docs/STATISTICS.md 2).
+const char* FlagExplanation(int bit) {
+  switch (bit) {
+    case 0:
+      return "failures: more than 10% of the replicas failed; the mean is over the survivors and may be biased";
+    case 1:
+      return "drift: the replicas' window halves disagree (p < 0.01, delta z or I): the window is not stationary";
+    case 2:
+      return "memory: the window's delta z depends on the initial delta z (slope p < 0.01): the preparation shows";
+    case 3:
+      return "target_missed: adaptive replicas stopped (max_replicas or failure limit) above the sem target";
+    case 4:
+      return "few_replicas: fewer than 3 done replicas: no honest sem and no test (use 8 or more replicas)";
+    default:
+      return "modified: a replica ran with a physics override (rerun --set --allow-physics-change)";
+  }
+}
+
+const char* DecisionName(int decision) {
+  switch (static_cast<archive::AdaptiveOutcome>(decision)) {
+    case archive::AdaptiveOutcome::kStart:
+      return "start";
+    case archive::AdaptiveOutcome::kMore:
+      return "more";
+    case archive::AdaptiveOutcome::kTargetMet:
+      return "target met";
+    case archive::AdaptiveOutcome::kMaxReplicas:
+      return "max_replicas";
+    case archive::AdaptiveOutcome::kFailureLimit:
+      return "failure limit";
+    default:
+      return "not reached";
+  }
+}
+
+Json StationarityNames(int bits) {
+  Json names = Json::array();
+  if (bits & kDrift) names.push_back("drift");
+  if (bits & kLateTransient) names.push_back("late_transient");
+  if (bits & kFewSamples) names.push_back("few_samples");
+  return names;
+}
+
 std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values) {
   std::string label;
   for (std::size_t a = 0; a < keys.size() && a < values.size(); ++a) {
-    char v[64];
-    std::snprintf(v, sizeof v, "%g", values[a]);
-    label += (label.empty() ? "" : " ") + keys[a] + "=" + v;
+    label += fmt::format("{}{}={:g}", label.empty() ? "" : " ", keys[a], values[a]);
   }
   return label.empty() ? "(single point)" : label;
 }
 
 std::string PlusMinus(double mean, double sem) {
-  char text[64];
   if (!std::isfinite(mean)) return "-";
-  if (std::isfinite(sem)) {
-    std::snprintf(text, sizeof text, "%.3f +- %.3f", mean, sem);
-  } else {
-    std::snprintf(text, sizeof text, "%.3f", mean);
-  }
-  return text;
+  return std::isfinite(sem) ? fmt::format("{:.3f} +- {:.3f}", mean, sem) : fmt::format("{:.3f}", mean);
 }
+
+std::string P(double p) { return std::isfinite(p) ? fmt::format("{:.2g}", p) : "-"; }
+
+std::string FlagLetters(int flags) {
+  std::string s;
+  for (int bit = 0; bit < kFlagBits; ++bit) s += (flags & (1 << bit)) ? kFlagLetters[bit] : '.';
+  return s;
+}
+
+// The last decision of each grid point (or none).
+struct LastDecision {
+  int round = -1;
+  archive::AdaptiveDecision decision;
+};
 
 }  // namespace
 
@@ -42,61 +106,197 @@ int PrintStatus(const std::string& path, bool json) {
     // From the case rows, not /aggregates: an interrupted campaign has none yet.
     const std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
-    int counts[4] = {0, 0, 0, 0};
+    int counts[5] = {0, 0, 0, 0, 0};
     for (int st : s.status) {
-      if (st >= 0 && st < 4) ++counts[st];
+      if (st >= 0 && st < 5) ++counts[st];
     }
-    // Failures grouped by their grid point.
-    std::map<std::int64_t, std::vector<std::size_t>> failures;
-    for (std::size_t c = 0; c < s.status.size(); ++c) {
-      if (s.status[c] == static_cast<int>(CaseStatus::kFailed)) failures[s.grid_index[c]].push_back(c);
-    }
+    const bool complete = counts[0] + counts[1] == 0;
     const std::size_t axes = std::max<std::size_t>(1, l.axis_keys.size());
-    auto grid_values = [&](std::int64_t g) {
+    auto grid_values = [&](std::size_t g) {
       return std::vector<double>(grid.begin() + static_cast<std::ptrdiff_t>(g * axes),
                                  grid.begin() + static_cast<std::ptrdiff_t>((g + 1) * axes));
     };
+    std::vector<LastDecision> last(agg.size());
+    if (l.adaptive_rounds > 0) {
+      const auto rounds = a.ReadAdaptive();
+      for (std::size_t r = 0; r < rounds.size(); ++r) {
+        for (std::size_t g = 0; g < rounds[r].size() && g < last.size(); ++g) {
+          if (rounds[r][g].decision != static_cast<int>(archive::AdaptiveOutcome::kNotReached)) {
+            last[g] = {static_cast<int>(r), rounds[r][g]};
+          }
+        }
+      }
+    }
+    int flagged = 0, per_flag[kFlagBits] = {0};
+    for (const auto& r : agg) {
+      if (r.flags != 0) ++flagged;
+      for (int bit = 0; bit < kFlagBits; ++bit) per_flag[bit] += (r.flags >> bit) & 1;
+    }
+    std::map<std::string, int> reasons;
+    std::vector<std::size_t> failed_cases, nonstationary_cases, modified_cases;
+    for (std::size_t c = 0; c < s.status.size(); ++c) {
+      if (s.status[c] == static_cast<int>(CaseStatus::kFailed)) {
+        failed_cases.push_back(c);
+        ++reasons[s.reason[c]];
+      }
+      if (s.status[c] == static_cast<int>(CaseStatus::kDone) && c < s.stationarity_flags.size() &&
+          s.stationarity_flags[c] != 0) {
+        nonstationary_cases.push_back(c);
+      }
+      if (c < s.modified.size() && s.modified[c] != 0) modified_cases.push_back(c);
+    }
+    std::string state = complete ? "complete" : "incomplete";
+    if (flagged > 0) state += fmt::format(", {} of {} grid points flagged", flagged, agg.size());
+    if (counts[3] > 0) state += fmt::format(", {} cases failed", counts[3]);
     const std::string name = a.RootAttribute("campaign_name");
     if (json) {
-      std::printf(
-          "{\"archive\":%s,\"campaign\":%s,\"cases\":%lld,\"pending\":%d,\"running\":%d,\"done\":%d,\"failed\":%d,"
-          "\"complete\":%s,\"aggregates\":[",
-          JsonString(path).c_str(), JsonString(name).c_str(), static_cast<long long>(l.cases), counts[0], counts[1],
-          counts[2], counts[3], counts[0] + counts[1] == 0 ? "true" : "false");
+      Json j;
+      j["archive"] = path;
+      j["campaign"] = name;
+      j["schema_version"] = l.schema_version;
+      j["axes"] = l.axis_keys;
+      j["cases"] = l.cases;
+      j["grid_points"] = l.grid_points;
+      j["replicas"] = l.replicas;
+      j["adaptive"] = l.adaptive_rounds > 0;
+      j["pending"] = counts[0];
+      j["running"] = counts[1];
+      j["done"] = counts[2];
+      j["failed"] = counts[3];
+      j["reserved"] = counts[4];
+      j["complete"] = complete;
+      j["state"] = state;
+      j["flagged_grid_points"] = flagged;
+      Json flag_counts = Json::object();
+      for (int bit = 0; bit < kFlagBits; ++bit) flag_counts[archive::AggregateFlagNames(1 << bit).at(0)] = per_flag[bit];
+      j["flag_counts"] = flag_counts;
+      j["failure_reasons"] = reasons;
+      Json failures = Json::array();
+      for (std::size_t c : failed_cases) {
+        failures.push_back({{"case", c}, {"grid_index", s.grid_index[c]}, {"replica", s.replica[c]},
+                            {"reason", s.reason[c]}});
+      }
+      j["failures"] = failures;
+      Json nonstationary = Json::array();
+      for (std::size_t c : nonstationary_cases) {
+        nonstationary.push_back({{"case", c},
+                                 {"grid_index", s.grid_index[c]},
+                                 {"replica", s.replica[c]},
+                                 {"delta_z", StationarityNames(s.stationarity_flags[c] & 0xff)},
+                                 {"I_period", StationarityNames(s.stationarity_flags[c] >> kIFlagShift)}});
+      }
+      j["nonstationary_cases"] = nonstationary;
+      j["modified_cases"] = modified_cases;
+      Json rows = Json::array();
       for (std::size_t g = 0; g < agg.size(); ++g) {
         const auto& r = agg[g];
-        std::printf("%s{\"grid_index\":%zu,\"params\":[", g ? "," : "", g);
-        const auto v = grid_values(static_cast<std::int64_t>(g));
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k)
-          std::printf("%s%s", k ? "," : "", JsonNumber(v[k]).c_str());
-        std::printf(
-            "],\"delta_z_mean\":%s,\"delta_z_sd\":%s,\"delta_z_sem\":%s,\"delta_z_n\":%d,\"I_mean\":%s,"
-            "\"I_sd\":%s,\"I_sem\":%s,\"I_n\":%d,\"done\":%d,\"failed\":%d}",
-            JsonNumber(r.delta_z_mean).c_str(), JsonNumber(r.delta_z_sd).c_str(), JsonNumber(r.delta_z_sem).c_str(),
-            r.delta_z_n, JsonNumber(r.I_mean).c_str(), JsonNumber(r.I_sd).c_str(), JsonNumber(r.I_sem).c_str(), r.I_n,
-            r.done, r.failed);
+        const auto v = grid_values(g);
+        Json point = Json::object();
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = Number(v[k]);
+        Json row;
+        row["grid_index"] = g;
+        row["params"] = Json::array();
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(Number(v[k]));
+        row["point"] = point;
+        row["delta_z_mean"] = Number(r.delta_z_mean);
+        row["delta_z_sd"] = Number(r.delta_z_sd);
+        row["delta_z_sem"] = Number(r.delta_z_sem);
+        row["delta_z_n"] = r.delta_z_n;
+        row["I_mean"] = Number(r.I_mean);
+        row["I_sd"] = Number(r.I_sd);
+        row["I_sem"] = Number(r.I_sem);
+        row["I_n"] = r.I_n;
+        row["done"] = r.done;
+        row["failed"] = r.failed;
+        row["requested"] = r.requested;
+        row["failure_fraction"] = Number(r.failure_fraction);
+        row["nonstationary"] = r.nonstationary;
+        row["delta_z_halves_p"] = Number(r.delta_z_halves_p);
+        row["I_halves_p"] = Number(r.I_halves_p);
+        row["memory_slope"] = Number(r.memory_slope);
+        row["memory_slope_se"] = Number(r.memory_slope_se);
+        row["memory_p"] = Number(r.memory_p);
+        row["flags"] = archive::AggregateFlagNames(r.flags);
+        row["flag_bits"] = r.flags;
+        if (l.adaptive_rounds > 0) {
+          const LastDecision& d = last[g];
+          row["adaptive"] = d.round < 0 ? Json(nullptr)
+                                        : Json{{"round", d.round},
+                                               {"decision", DecisionName(d.decision.decision)},
+                                               {"requested", d.decision.requested},
+                                               {"done", d.decision.done},
+                                               {"failed", d.decision.failed},
+                                               {"delta_z_sem", Number(d.decision.delta_z_sem)},
+                                               {"I_sem", Number(d.decision.I_sem)}};
+        }
+        rows.push_back(row);
       }
-      std::printf("]}\n");
+      j["aggregates"] = rows;
+      std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
       return 0;
     }
-    std::printf("archive  %s  (campaign '%s', %lld cases = %lld grid points x %d replicas)\n", path.c_str(),
-                name.c_str(), static_cast<long long>(l.cases), static_cast<long long>(l.grid_points), l.replicas);
-    std::printf("progress %d done, %d failed, %d running, %d pending%s\n", counts[2], counts[3], counts[1], counts[0],
-                counts[0] + counts[1] == 0 ? "  (complete)" : "  (incomplete: vibrobed resume continues it)");
-    if (!failures.empty()) {
-      std::printf("\nfailures by parameter\n");
-      for (const auto& [g, cases] : failures) {
-        std::printf("  %s: %zu failed\n", ParamLabel(l.axis_keys, grid_values(g)).c_str(), cases.size());
+    std::printf("archive  %s  (campaign '%s', %lld cases = %lld grid points x %d %sreplicas)\n", path.c_str(),
+                name.c_str(), static_cast<long long>(l.cases), static_cast<long long>(l.grid_points), l.replicas,
+                l.adaptive_rounds > 0 ? "adaptive " : "");
+    if (!l.axis_keys.empty()) {
+      std::string keys;
+      for (const auto& k : l.axis_keys) keys += (keys.empty() ? "" : ", ") + k;
+      std::printf("axes     %s\n", keys.c_str());
+    }
+    std::printf("progress %d done, %d failed, %d running, %d pending", counts[2], counts[3], counts[1], counts[0]);
+    if (counts[4] > 0) std::printf(", %d reserved (adaptive replicas not requested)", counts[4]);
+    std::printf("  (%s%s)\n", state.c_str(), complete ? "" : ": vibrobed resume continues it");
+    if (!failed_cases.empty()) {
+      std::printf("\nfailures by reason\n");
+      for (const auto& [reason, n] : reasons) std::printf("  %3d x %s\n", n, reason.c_str());
+      std::printf("failures by parameter\n");
+      std::map<std::int64_t, std::vector<std::size_t>> by_point;
+      for (std::size_t c : failed_cases) by_point[s.grid_index[c]].push_back(c);
+      for (const auto& [g, cases] : by_point) {
+        std::printf("  %s: %zu failed\n", ParamLabel(l.axis_keys, grid_values(static_cast<std::size_t>(g))).c_str(),
+                    cases.size());
         for (std::size_t c : cases) std::printf("    case %zu: %s\n", c, s.reason[c].c_str());
       }
     }
-    std::printf("\naggregates over finished replicas (mean +- sem)\n");
-    std::printf("  %-40s %-22s %-26s %s\n", "grid point", "delta z", "I", "done/failed");
+    if (!nonstationary_cases.empty()) {
+      std::printf("\n%zu done case(s) not stationary (docs/STATISTICS.md 1.4): ", nonstationary_cases.size());
+      for (std::size_t k = 0; k < nonstationary_cases.size() && k < 20; ++k) {
+        std::printf("%s%zu", k ? ", " : "case ", nonstationary_cases[k]);
+      }
+      std::printf("%s\n", nonstationary_cases.size() > 20 ? ", ..." : "");
+    }
+    if (!modified_cases.empty()) {
+      std::printf("\n%zu case(s) modified by a physics override (see the rerun runs in /runs/command)\n",
+                  modified_cases.size());
+    }
+    std::printf("\naggregates over finished replicas (mean +- sem over replicas)\n");
+    std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s%s\n", "grid point", "delta z", "I", "done/f", "halves",
+                "p(I)", "memory slope", "flags", l.adaptive_rounds > 0 ? " adaptive" : "");
     for (std::size_t g = 0; g < agg.size(); ++g) {
       const auto& r = agg[g];
-      std::printf(
-          "  %-40s %-22s %-26s %d/%d\n", ParamLabel(l.axis_keys, grid_values(static_cast<std::int64_t>(g))).c_str(),
-          PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(), r.done, r.failed);
+      const std::string memory = std::isfinite(r.memory_slope)
+                                     ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope, r.memory_slope_se, P(r.memory_p))
+                                     : "-";
+      std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s", ParamLabel(l.axis_keys, grid_values(g)).c_str(),
+                  PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(),
+                  fmt::format("{}/{}", r.done, r.failed).c_str(), P(r.delta_z_halves_p).c_str(),
+                  P(r.I_halves_p).c_str(), memory.c_str(), FlagLetters(r.flags).c_str());
+      if (l.adaptive_rounds > 0) {
+        std::printf(" %s", last[g].round < 0 ? "-" : fmt::format("{} (round {})", DecisionName(last[g].decision.decision),
+                                                                 last[g].round).c_str());
+      }
+      std::printf("\n");
+    }
+    std::printf("\nflags (docs/STATISTICS.md 2; '.' = not raised)\n");
+    for (int bit = 0; bit < kFlagBits; ++bit) std::printf("  %c %s\n", kFlagLetters[bit], FlagExplanation(bit));
+    const double n = static_cast<double>(agg.size());
+    std::printf("\nmemory flagged at %d of %zu grid points (%.2g expected by chance at p < %g)\n", per_flag[2],
+                agg.size(), archive::kAggregateSignificance * n, archive::kAggregateSignificance);
+    std::printf("drift flagged at %d of %zu grid points (up to %.2g expected by chance: two tests at p < %g)\n",
+                per_flag[1], agg.size(), 2 * archive::kAggregateSignificance * n, archive::kAggregateSignificance);
+    if (per_flag[0] + per_flag[3] + per_flag[4] + per_flag[5] > 0) {
+      std::printf("failures at %d, target_missed at %d, few_replicas at %d, modified at %d grid points\n", per_flag[0],
+                  per_flag[3], per_flag[4], per_flag[5]);
     }
     return 0;
   } catch (const archive::ArchiveError& e) {

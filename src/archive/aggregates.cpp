@@ -55,9 +55,9 @@ std::span<const std::pair<const char*, int Aggregate::*>> AggregateI32Columns() 
 }
 
 std::vector<std::string> AggregateFlagNames(int flags) {
-  static const char* kNames[] = {"failures", "drift", "memory", "target_missed", "few_replicas"};
+  static const char* kNames[] = {"failures", "drift", "memory", "target_missed", "few_replicas", "modified"};
   std::vector<std::string> names;
-  for (int bit = 0; bit < 5; ++bit) {
+  for (int bit = 0; bit < 6; ++bit) {
     if (flags & (1 << bit)) names.emplace_back(kNames[bit]);
   }
   return names;
@@ -80,6 +80,7 @@ std::vector<Aggregate> ComputeAggregates(const CaseSummary& s, std::int64_t grid
       dz_halves[g].push_back(At(s.delta_z_halves_diff, c));
       i_halves[g].push_back(At(s.I_period_halves_diff, c));
       if (c < s.stationarity_flags.size() && s.stationarity_flags[c] > 0) ++a.nonstationary;
+      if (c < s.modified.size() && s.modified[c] != 0) a.flags |= kAggregateModified;
     } else if (s.status[c] == static_cast<int>(CaseStatus::kFailed)) {
       ++a.failed;
     }

@@ -85,6 +85,7 @@ CaseSummary Archive::ReadSummary() const {
   s.delta_z_halves_diff = ReadColumn("cases/delta_z_halves_diff");
   s.I_period_halves_diff = ReadColumn("cases/I_period_halves_diff");
   s.stationarity_flags = AsInts(ReadColumn("cases/stationarity_flags"));
+  s.modified = AsInts(ReadColumn("cases/modified"));
   s.reason = ReadStrings(h5_->Dataset("cases/reason"), kReasonLength, h5_->dxpl.get());
   const std::vector<double> flat = ReadColumn("cases/params");
   const std::size_t axes = std::max<std::size_t>(1, layout_.axis_keys.size());

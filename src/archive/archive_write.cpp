@@ -136,6 +136,11 @@ void Archive::WriteStatus(std::int64_t case_id, CaseStatus status, const std::st
   WriteRowSlab(h5_->Dataset("cases/status"), H5T_NATIVE_INT32, h5_->dxpl.get(), case_id, &s, 1, "status");
 }
 
+void Archive::WriteModified(std::int64_t case_id, bool modified) {
+  const std::int32_t m = modified ? 1 : 0;
+  WriteRowSlab(h5_->Dataset("cases/modified"), H5T_NATIVE_INT32, h5_->dxpl.get(), case_id, &m, 1, "modified");
+}
+
 void Archive::WriteAttempt(std::int64_t slot, const AttemptRecord& at) {
   const hid_t dxpl = h5_->dxpl.get();
   const std::int32_t run = at.run, outcome = at.outcome, rank = at.worker_rank;

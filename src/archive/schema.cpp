@@ -20,6 +20,9 @@ const std::vector<Column>& Columns() {
       {"cases/status", T::kI32, S::kCases, "enum",
        "0 pending, 1 running, 2 done, 3 failed, 4 reserved (an adaptive replica not requested)"},
       {"cases/reason", T::kReason, S::kCases, "text", "why the case failed or was interrupted"},
+      {"cases/modified", T::kI32, S::kCases, "1",
+       "1: the last attempt ran with a physics override (rerun --set --allow-physics-change, recorded in "
+       "runs/command); 0: the campaign's own scene", 2},
       {"cases/worker_rank", T::kI32, S::kCases, "1", "MPI rank of the last attempt"},
       {"cases/host", T::kHost, S::kCases, "text", "host of the last attempt"},
       {"cases/start_time", T::kF64, S::kCases, "s since epoch", "start of the last attempt"},
@@ -130,7 +133,7 @@ const std::vector<Column>& Columns() {
       {"aggregates/memory_slope_se", T::kF64, S::kGrid, "1", "standard error of memory_slope", 2},
       {"aggregates/memory_p", T::kF64, S::kGrid, "1", "two-sided p value of memory_slope = 0 (flag below 0.01)", 2},
       {"aggregates/flags", T::kI32, S::kGrid, "bits",
-       "1 failures, 2 drift, 4 memory, 8 target missed, 16 few replicas; 0: trusted (docs/STATISTICS.md 2)", 2},
+       "1 failures, 2 drift, 4 memory, 8 target missed, 16 few replicas, 32 modified cases; 0: trusted (docs/STATISTICS.md 2)", 2},
       // Adaptive decisions, one row per round (only in adaptive campaigns).
       {"adaptive/requested", T::kI32, S::kAdaptive, "1", "replicas requested after the round's decision", 2},
       {"adaptive/decision", T::kI32, S::kAdaptive, "enum",

@@ -20,6 +20,8 @@ struct CampaignContext {
   std::vector<double> cost;  // expected cost per case (0 for cases whose scene fails to build)
   archive::Layout layout;
   std::vector<archive::CasePlan> plans;
+  // rerun --set: overrides applied to every case this invocation runs.
+  std::vector<std::pair<std::string, std::string>> rerun_set;
 };
 
 CampaignContext PlanCampaign(const scene::CampaignDef& def);

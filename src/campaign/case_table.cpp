@@ -65,7 +65,8 @@ bool OverrideMatches(const scene::CampaignDef& campaign, const scene::CaseOverri
 }
 }  // namespace
 
-SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned) {
+SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned,
+                        const std::vector<std::pair<std::string, std::string>>& extra) {
   scene::SceneDocument doc = scene::SceneDocument::FromText(campaign.scene_text, campaign.scene_file.string());
   const std::string origin = campaign.file.string();
   for (const auto& [key, value] : campaign.set) doc.Set(key, value, origin + " [set]");
@@ -76,6 +77,7 @@ SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& p
     if (!OverrideMatches(campaign, o, planned)) continue;
     for (const auto& [key, value] : o.set) doc.Set(key, value, origin + ":" + std::to_string(o.line) + " [[override]]");
   }
+  for (const auto& [key, value] : extra) doc.Set(key, value, "rerun --set");
   doc.Set("run.seed", std::to_string(planned.seed), "case seed");
   return doc.Build();
 }

@@ -31,7 +31,8 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign);
 std::string CanonicalParams(const scene::CampaignDef& campaign, const std::vector<int>& value_index);
 
 // The case's scene: base scene, the campaign's [set], the axis values, the
-// matching [[override]]s and the case seed. Throws scene::InputError.
-SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned);
+// matching [[override]]s, `extra` (rerun --set) and the case seed. Throws scene::InputError.
+SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned,
+                        const std::vector<std::pair<std::string, std::string>>& extra = {});
 
 }  // namespace vibrobed::campaign

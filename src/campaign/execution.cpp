@@ -45,7 +45,7 @@ int Execution::Run(std::vector<std::int64_t> todo) {
   std::stable_sort(todo.begin(), todo.end(), [this](std::int64_t a, std::int64_t b) {
     return ctx_.cost[static_cast<std::size_t>(a)] > ctx_.cost[static_cast<std::size_t>(b)];
   });
-  progress_.emplace(ctx_.cost, todo, options_.progress_interval_s);
+  progress_.emplace(ctx_.cost, todo, options_.progress_interval_s, comm_.size() == 1 ? 1 : comm_.size() - 1);
   if (comm_.size() == 1) {
     RunSerial(todo);
   } else if (comm_.rank() == 0) {
@@ -60,6 +60,7 @@ void Execution::RunSerial(const std::vector<std::int64_t>& todo) {
   for (std::int64_t c : todo) {
     if (StopSignalled()) break;
     progress_->set_running(1);
+    progress_->Start(c);
     progress_->Report(false);
     const CaseStatus s = RunOne(c, next_attempt_++, false);
     progress_->set_running(0);
@@ -90,6 +91,7 @@ void Execution::RunMaster(const std::vector<std::int64_t>& todo) {
       idle.pop_back();
       const std::int64_t msg[2] = {todo[next], next_attempt_++};
       comm_.send(worker, kTagAssign, msg, 2);
+      progress_->Start(todo[next]);
       active[worker] = todo[next];
       ++next;
     }
@@ -183,7 +185,7 @@ CaseStatus Execution::RunOne(std::int64_t case_id, std::int64_t attempt_row, boo
   }
   CaseResult result;
   try {
-    SceneDef scene = BuildCaseScene(ctx_.def, ctx_.table.cases[static_cast<std::size_t>(case_id)]);
+    SceneDef scene = BuildCaseScene(ctx_.def, ctx_.table.cases[static_cast<std::size_t>(case_id)], ctx_.rerun_set);
     if (scene.run.wall_time_limit_s <= 0 && ctx_.def.case_wall_time_limit_s > 0) {
       scene.run.wall_time_limit_s = ctx_.def.case_wall_time_limit_s;
     }

@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -23,26 +24,69 @@ std::string FormatDuration(double s) {
   return total >= 3600 ? text : text + 3;
 }
 
-Progress::Progress(const std::vector<double>& cost, const std::vector<std::int64_t>& todo, double interval_s)
-    : cost_(cost), interval_s_(interval_s), start_(Clock::now()), total_(todo.size()) {
-  for (std::int64_t c : todo) remaining_cost_ += cost_[static_cast<std::size_t>(c)];
+double EstimateEta(const EtaInput& in) {
+  if (!(in.done_cost > 0) || !(in.done_wall_s >= 0)) return NAN;
+  const double seconds_per_cost = in.done_wall_s / in.done_cost;
+  double work_s = in.pending_cost * seconds_per_cost, longest_s = 0;
+  for (const auto& [cost, elapsed] : in.running) {
+    const double left = std::max(0.0, cost * seconds_per_cost - elapsed);
+    work_s += left;
+    longest_s = std::max(longest_s, left);
+  }
+  return std::max(work_s / std::max(1, in.workers), longest_s);
+}
+
+Progress::Progress(const std::vector<double>& cost, const std::vector<std::int64_t>& todo, double interval_s,
+                   int workers)
+    : cost_(cost), interval_s_(interval_s), start_(Clock::now()), total_(todo.size()), workers_(std::max(1, workers)) {
+  for (std::int64_t c : todo) pending_cost_ += cost_[static_cast<std::size_t>(c)];
+}
+
+void Progress::Start(std::int64_t case_id) {
+  pending_cost_ -= cost_[static_cast<std::size_t>(case_id)];
+  started_.emplace_back(case_id, Clock::now());
 }
 
 void Progress::Count(std::int64_t case_id, CaseStatus s) {
   if (s == CaseStatus::kDone) ++done_;
   if (s == CaseStatus::kFailed) ++failed_;
   if (s == CaseStatus::kPending) ++interrupted_;
-  finished_cost_ += cost_[static_cast<std::size_t>(case_id)];
+  const double cost = cost_[static_cast<std::size_t>(case_id)];
+  const auto it = std::find_if(started_.begin(), started_.end(), [&](const auto& e) { return e.first == case_id; });
+  double wall = NAN;
+  if (it != started_.end()) {
+    wall = Since(it->second);
+    started_.erase(it);
+  } else {
+    pending_cost_ -= cost;  // counted without Start: no wall time to learn from
+  }
+  // A failed case stopped early: its rate is used only while nothing is done.
+  if (std::isfinite(wall) && s == CaseStatus::kDone) {
+    done_cost_ += cost;
+    done_wall_s_ += wall;
+  } else if (std::isfinite(wall) && s == CaseStatus::kFailed) {
+    failed_cost_ += cost;
+    failed_wall_s_ += wall;
+  }
+}
+
+double Progress::Eta() const {
+  EtaInput in;
+  in.pending_cost = std::max(0.0, pending_cost_);
+  for (const auto& [c, t] : started_) in.running.emplace_back(cost_[static_cast<std::size_t>(c)], Since(t));
+  in.done_cost = done_cost_ > 0 ? done_cost_ : failed_cost_;
+  in.done_wall_s = done_cost_ > 0 ? done_wall_s_ : failed_wall_s_;
+  in.workers = workers_;
+  return EstimateEta(in);
 }
 
 void Progress::Report(bool final) const {
   const double elapsed = Since(start_);
-  const double eta = finished_cost_ > 0 ? elapsed * (remaining_cost_ - finished_cost_) / finished_cost_ : NAN;
   const std::size_t finished = done_ + failed_ + interrupted_;
   std::fprintf(stderr, "vibrobed: %s%zu/%zu done, %zu failed, %zu running, %zu pending%s, elapsed %s, ETA %s\n",
                final ? "finished: " : "", done_, total_, failed_, running_, total_ - finished - running_ + interrupted_,
                interrupted_ ? (" (" + std::to_string(interrupted_) + " interrupted)").c_str() : "",
-               FormatDuration(elapsed).c_str(), final ? "0s" : FormatDuration(eta).c_str());
+               FormatDuration(elapsed).c_str(), final ? "0s" : FormatDuration(Eta()).c_str());
 }
 
 void Progress::ReportCase(std::int64_t case_id, std::string_view stage, double fraction) {

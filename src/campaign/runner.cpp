@@ -13,6 +13,7 @@
 #include "collective.hpp"
 #include "execution.hpp"
 #include "open_archive.hpp"
+#include "rerun_overrides.hpp"
 #include "runner_steps.hpp"
 #include "signals.hpp"
 #include "test_pause.hpp"
@@ -130,13 +131,8 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
     std::optional<CampaignContext> ctx;
     if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
     const archive::CaseSummary summary = archive->ReadSummary();
-    std::vector<std::string> known = {"gamma", "omega", "dc", "replica", "case", "status"};
-    for (const auto& key : ctx->layout.axis_keys) {
-      known.push_back(key);
-      known.push_back(key.substr(key.rfind('.') + 1));
-    }
     std::optional<WhereFilter> where;
-    if (!selection.where.empty()) where.emplace(selection.where, known);
+    if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(ctx->layout.axis_keys));
     std::vector<std::int64_t> todo;
     std::string error;
     for (std::int64_t id : selection.case_ids) {
@@ -152,20 +148,11 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       bool take = std::find(selection.case_ids.begin(), selection.case_ids.end(), id) != selection.case_ids.end();
       if (selection.failed && summary.status[c] == static_cast<int>(CaseStatus::kFailed)) take = true;
       if (where) {
-        CaseVariables v;
         const archive::CasePlan& plan = ctx->plans[c];
-        v["gamma"] = plan.gamma;
-        v["omega"] = plan.omega;
-        v["dc"] = plan.dc;
-        v["replica"] = plan.replica;
-        v["case"] = static_cast<double>(id);
-        v["status"] = summary.status[c];
-        for (std::size_t a = 0; a < ctx->layout.axis_keys.size(); ++a) {
-          const std::string& key = ctx->layout.axis_keys[a];
-          v[key] = plan.params[a];
-          v[key.substr(key.rfind('.') + 1)] = plan.params[a];
+        if (where->Matches(CaseWhereVariables(ctx->layout.axis_keys, plan.params, plan.gamma, plan.omega, plan.dc,
+                                              plan.replica, id, summary.status[c]))) {
+          take = true;
         }
-        if (where->Matches(v)) take = true;
       }
       if (take && summary.status[c] != static_cast<int>(CaseStatus::kReserved)) todo.push_back(id);
     }
@@ -173,9 +160,11 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       if (comm.rank() == 0) std::fprintf(stderr, "vibrobed: rerun: no case matches; nothing to do\n");
       return kExitDone;
     }
+    const bool physics = PrepareRerunOverrides(*ctx, selection.set, selection.allow_physics_change, todo.front());
     comm.barrier();
     if (comm.rank() == 0)
       OrAbort(comm, [&] {
+        for (std::int64_t id : todo) archive->WriteModified(id, physics);
         // The earlier attempts of these cases are superseded; their rows get overwritten.
         const std::vector<std::int64_t> ids = archive->ReadAttemptCaseIds();
         const std::vector<int> outcomes = archive->ReadAttemptOutcomes();

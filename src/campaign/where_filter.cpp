@@ -11,7 +11,40 @@ double StatusCode(const std::string& name) {
   if (name == "running") return 1;
   if (name == "done") return 2;
   if (name == "failed") return 3;
+  if (name == "reserved") return 4;
   return -1;
+}
+
+namespace {
+// The built-in variables: the case's effective drive Gamma, omega and tube Dc.
+constexpr std::pair<const char*, const char*> kBuiltins[] = {
+    {"gamma", "drive.gamma"}, {"omega", "drive.omega"}, {"dc", "tube.dc"}};
+}  // namespace
+
+WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys) {
+  WhereVocabulary v;
+  auto add = [&v](const std::string& full, const std::string& short_name) {
+    if (std::find(v.full.begin(), v.full.end(), full) == v.full.end()) v.full.push_back(full);
+    auto& candidates = v.short_names[short_name];
+    if (std::find(candidates.begin(), candidates.end(), full) == candidates.end()) candidates.push_back(full);
+  };
+  for (const auto& [short_name, full] : kBuiltins) add(full, short_name);
+  for (const auto& key : axis_keys) add(key, key.substr(key.rfind('.') + 1));
+  for (const char* name : {"replica", "case", "status"}) add(name, name);
+  return v;
+}
+
+CaseVariables CaseWhereVariables(const std::vector<std::string>& axis_keys, const std::vector<double>& params,
+                                 double gamma, double omega, double dc, int replica, std::int64_t case_id, int status) {
+  CaseVariables v;
+  v["drive.gamma"] = gamma;
+  v["drive.omega"] = omega;
+  v["tube.dc"] = dc;
+  v["replica"] = replica;
+  v["case"] = static_cast<double>(case_id);
+  v["status"] = status;
+  for (std::size_t a = 0; a < axis_keys.size() && a < params.size(); ++a) v[axis_keys[a]] = params[a];
+  return v;
 }
 
 namespace {
@@ -53,17 +86,27 @@ class Lexer {
 };
 }  // namespace
 
-WhereFilter::WhereFilter(const std::string& expression, const std::vector<std::string>& known) {
+WhereFilter::WhereFilter(const std::string& expression, const WhereVocabulary& vocabulary) {
   Lexer lex(expression);
   if (lex.AtEnd()) lex.Fail("empty expression");
   any_of_all_.emplace_back();
   while (true) {
     Term term;
     term.variable = lex.Word();
-    if (std::find(known.begin(), known.end(), term.variable) == known.end()) {
-      std::string list;
-      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      lex.Fail("unknown variable '" + term.variable + "' (known: " + list + ")");
+    const auto& full = vocabulary.full;
+    if (std::find(full.begin(), full.end(), term.variable) == full.end()) {
+      const auto it = vocabulary.short_names.find(term.variable);
+      if (it == vocabulary.short_names.end()) {
+        std::string list;
+        for (const auto& k : full) list += (list.empty() ? "" : ", ") + k;
+        lex.Fail("unknown variable '" + term.variable + "' (known: " + list + ")");
+      }
+      if (it->second.size() > 1) {
+        std::string list;
+        for (const auto& k : it->second) list += (list.empty() ? "" : ", ") + k;
+        lex.Fail("'" + term.variable + "' is ambiguous: it may mean " + list + "; write the full key");
+      }
+      term.variable = it->second.front();
     }
     for (const char* op : {"==", "!=", "<=", ">=", "<", ">"}) {
       if (lex.Accept(op)) {

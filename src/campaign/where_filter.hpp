@@ -1,15 +1,21 @@
 // Case selection for `vibrobed rerun --where`: comparisons of case variables
-// joined by && and || (&& binds tighter), e.g. "gamma==7 && omega==3".
-// Variables: every axis by full key ("drive.gamma") or last part ("gamma"),
-// gamma, omega, dc (the case's effective values), replica, case, status
-// (pending, running, done, failed). Operators: == != < <= > >=.
+// joined by && and || (&& binds tighter), e.g. "drive.gamma==7 && omega==3".
+// Variables (docs/CAMPAIGNS.md): every axis by its full key ("contact.gamma"),
+// the built-in drive.gamma, drive.omega and tube.dc (the case's effective
+// values), replica, case and status (pending, running, done, failed,
+// reserved). A short name (the last part of a key, and gamma, omega and dc
+// for the built-ins) works only when exactly one of those keys ends in it;
+// otherwise the expression is refused with the candidates.
+// Operators: == != < <= > >=.
 #pragma once
 
 #include <functional>
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace vibrobed::campaign {
 
@@ -18,13 +24,28 @@ class WhereError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Variables of one case, by name.
+// Variables of one case, by full name.
 using CaseVariables = std::map<std::string, double>;
+
+// The names an expression may use: full names, and short names that resolve
+// to exactly one full name (or to several: refused).
+struct WhereVocabulary {
+  std::vector<std::string> full;
+  std::map<std::string, std::vector<std::string>> short_names;  // short -> candidate full names
+};
+
+// The vocabulary of a campaign with these axis keys.
+WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys);
+
+// Variables of one case by full name: the built-ins, then the axes.
+CaseVariables CaseWhereVariables(const std::vector<std::string>& axis_keys, const std::vector<double>& params,
+                                 double gamma, double omega, double dc, int replica, std::int64_t case_id, int status);
 
 class WhereFilter {
  public:
-  // Throws WhereError naming the position of a syntax error or an unknown variable.
-  WhereFilter(const std::string& expression, const std::vector<std::string>& known_variables);
+  // Throws WhereError naming the position of a syntax error, an unknown
+  // variable or an ambiguous short name (with its candidates).
+  WhereFilter(const std::string& expression, const WhereVocabulary& vocabulary);
   bool Matches(const CaseVariables& variables) const;
 
  private:

@@ -3,7 +3,8 @@
 
 # (b) The archive read/write round trip: GoogleTest with its own main(), which
 # initialises MPI (Archive::Create is collective, here over MPI_COMM_SELF).
-add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/case_table_test.cpp)
+add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/case_table_test.cpp
+                             ${CMAKE_CURRENT_SOURCE_DIR}/cli_units_test.cpp)
 target_link_libraries(archive_tests PRIVATE vibrobed_campaign GTest::gtest)
 # The test reads and damages archives with raw HDF5 calls (to check the schema
 # and the corrupt-file errors independently of the archive code); HDF5 is

@@ -39,7 +39,9 @@ def test_forced_failure_is_recorded_and_the_rest_finish(failing_archive, referen
 
     st = vibrobed("status", archive, cwd=archive.parent)
     assert st.code == 0, st
-    assert "2 failed" in st.out and "(complete)" in st.out
+    # Complete, but not hiding its red flags: 2 replicas are too few for a test anywhere (few_replicas).
+    assert "2 failed" in st.out and "(complete, 4 of 4 grid points flagged, 2 cases failed)" in st.out, st.out
+    assert "failures by reason" in st.out and "R few_replicas" in st.out, st.out
     section = st.out.split("failures by parameter", 1)
     assert len(section) == 2, st.out
     failures = section[1].split("aggregates", 1)[0]
@@ -50,6 +52,11 @@ def test_forced_failure_is_recorded_and_the_rest_finish(failing_archive, referen
     s = status_json(archive, archive.parent)
     assert s["failed"] == 2 and s["done"] == 6 and s["complete"]
     assert s["aggregates"][3]["failed"] == 2 and s["aggregates"][3]["params"] == [7, 18]
+    assert s["axes"] == ["drive.gamma", "tube.dc"] and s["aggregates"][3]["point"] == {"drive.gamma": 7, "tube.dc": 18}
+    assert s["aggregates"][3]["failure_fraction"] == 1 and "failures" in s["aggregates"][3]["flags"]
+    assert len(s["failures"]) == 2 and sum(s["failure_reasons"].values()) == 2
+    assert all("stability limit" in reason for reason in s["failure_reasons"]), s["failure_reasons"]
+    assert s["state"] == "complete, 4 of 4 grid points flagged, 2 cases failed" and s["reserved"] == 0
 
 
 def test_rerun_one_case_changes_only_its_rows(reference, tmp_path):

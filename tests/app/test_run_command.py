@@ -52,13 +52,24 @@ def test_run_json_is_one_line_with_the_summary_keys(one_case):
     assert {"max_spring_strain", "containment_activations", "max_grains_outside", "neighbour_builds"} <= set(monitors)
 
 
+def test_run_json_echoes_the_parameters(one_case):
+    r, _, _ = one_case
+    params = json.loads(r.out)["params"]
+    # Every --set as given, and the physics values the case ran with.
+    assert params["set"] == {"run.periods": "3", "run.transient_periods": "1", "init.drag_time": "5",
+                             "init.free_settle_time": "2", "run.seed": "42"}
+    assert params["run"]["periods"] == 3 and params["run"]["transient_periods"] == 1 and params["run"]["seed"] == 42
+    assert params["drive"]["gamma"] == 5 and params["drive"]["omega"] == 3  # the scene's own
+    assert params["tube"]["enabled"] and params["tube"]["dc"] == 30 and params["grains"]["count"] == 200
+
+
 def test_run_out_writes_a_one_case_archive(one_case):
     r, out, directory = one_case
     assert r.code == 0, r
     summary = json.loads(r.out)
     st = vibrobed("status", out, cwd=directory)
     assert st.code == 0, st
-    assert "1 cases" in st.out and "(complete)" in st.out, st.out
+    assert "1 cases" in st.out and "(complete, 1 of 1 grid points flagged)" in st.out, st.out
     s = status_json(out, directory)
     assert s["cases"] == 1 and s["done"] == 1 and s["complete"]
     with h5py.File(out, "r") as f:

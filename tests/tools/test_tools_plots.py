@@ -300,3 +300,35 @@ def test_killed_sweep_then_resume(vibrobed, work):
     rep = json.loads(run_tool("report", out, "--out", d / "report2", "--describe").stdout)
     html = Path(rep["html"]).read_text()
     assert not rep["partial"] and "PARTIAL" not in html and "interrupted (job ended)" in html
+
+
+def test_report_explains_every_check_and_flag(campaign_archive, tmp_path):
+    """The report shows the grid points' checks and the cases' stationarity, and says what each
+    data-quality flag means and whether it matters, where it appears."""
+    import h5py
+
+    from vibrobed import report
+
+    copy = tmp_path / "flags.h5"
+    shutil.copy(campaign_archive, copy)
+    with h5py.File(copy, "r+") as f:
+        f["cases/max_grains_outside"][0] = 2
+        f["cases/max_below_bottom"][1] = 3
+        f["cases/stationarity_flags"][2] = 1 | (4 << 8)  # delta z drift, I few samples
+        f["cases/modified"][3] = 1
+    with va.open_archive(str(copy)) as a:
+        notes = " ".join(text for _, text in report.quality_notes(a))
+        assert "grains found outside the vessel: 1 case(s): 0" in notes and "leak" in notes and "plate" in notes
+        assert "sub-particles below the bottom line: 1 case(s): 1" in notes and "does not matter" in notes
+        assert "modified by a physics override" in notes
+        assert a.nonstationary_cases()[0]["flags"] == ["delta z: drift", "I: few_samples"]
+        computed = a.compute_aggregates()
+        assert computed["flags"][0] & 16 and computed["flags"][1] & 32  # few replicas; case 3 is grid point 1
+        html = report.render(a, [], [])
+    for _, name, _, meaning in va.AGGREGATE_FLAGS:
+        assert f"<b>{name}</b>" in html and report.esc(meaning) in html, name
+    for _, name, meaning in va.STATIONARITY_FLAGS:
+        assert f"<b>{name}</b>" in html and report.esc(meaning) in html, name
+    assert "memory flagged at 0 of 4 grid points (0.04 expected by chance at p &lt; 0.01)" in html
+    assert "4 of 4 grid points flagged" in html and "halves p (Δz)" in html and "memory slope ± se (p)" in html
+    assert "delta z: drift, I: few_samples" in html

@@ -39,13 +39,13 @@ def test_archive_md_documents_every_dataset():
 
 def test_open_campaign_archive(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
-        assert a.format == "vibrobed-archive" and a.schema_version == 1
+        assert a.format == "vibrobed-archive" and a.schema_version == 2
         assert a.campaign_name == "toolstest"
         assert a.axes == ["drive.gamma", "tube.dc"]
         assert (a.n_cases, a.grid_points, a.replicas) == (CAMPAIGN_CASES, CAMPAIGN_GRID, 2)
         assert (a.flow_nx, a.flow_nz) == (15, 23)
         assert a.snapshot_frames == 0 and a.sub_particles == 1000
-        assert a.counts == {"pending": 0, "running": 0, "done": CAMPAIGN_CASES, "failed": 0}
+        assert a.counts == {"pending": 0, "running": 0, "done": CAMPAIGN_CASES, "failed": 0, "reserved": 0}
         assert not a.partial
         np.testing.assert_array_equal(a.grid_params, [[5, 30], [5, 18], [7, 30], [7, 18]])
         assert a.grid_label(1) == "Γ=5, Dc=18"
@@ -130,7 +130,7 @@ def test_unwritten_aggregates_are_computed(campaign_archive, tmp_path):
 def test_partial_archive(partial_archive):
     with va.open_archive(str(partial_archive)) as a:
         assert a.partial
-        assert a.counts == {"pending": 1, "running": 1, "done": 5, "failed": 1}
+        assert a.counts == {"pending": 1, "running": 1, "done": 5, "failed": 1, "reserved": 0}
         assert a.partial_label() == "PARTIAL: 5 of 8 cases done"
         agg = a.aggregates()
         assert agg["source"] == "computed"  # the stored ones count 2 done everywhere

@@ -30,10 +30,53 @@ except ImportError:  # pragma: no cover
     tomllib = None
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
-PENDING, RUNNING, DONE, FAILED = 0, 1, 2, 3
-STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed"}
+PENDING, RUNNING, DONE, FAILED, RESERVED = 0, 1, 2, 3, 4
+STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed", RESERVED: "reserved"}
+
+# Bits of aggregates/flags (include/vibrobed/archive/archive.hpp AggregateFlag,
+# docs/STATISTICS.md 2): name, one-letter code, what it means for the numbers.
+AGGREGATE_FLAGS = (
+    (1, "failures", "F", "more than 10% of the replicas failed: the mean is over the survivors, and a tear is likelier "
+                         "in the most violent beds, so it may be biased; quote it only with that caveat"),
+    (2, "drift", "D", "the replicas' window halves disagree (Student t, p < 0.01, delta z or I): the window is not "
+                      "stationary; run longer or start the window later"),
+    (4, "memory", "M", "the window's delta z depends on the initial delta z across replicas (slope p < 0.01): the "
+                       "preparation still shows; use a pre-shake or a longer transient"),
+    (8, "target_missed", "T", "adaptive replicas stopped (max_replicas or the failure limit) with the sem above its "
+                              "target"),
+    (16, "few_replicas", "R", "fewer than 3 done replicas: no honest error bar and no test (use 8 or more)"),
+    (32, "modified", "X", "a replica ran with a physics override (rerun --set --allow-physics-change): it is not the "
+                          "campaign's own case"),
+)
+# Bits of cases/stationarity_flags (docs/STATISTICS.md 1.4): delta z in bits
+# 0-7, the per-period I in the same bits shifted by 8.
+STATIONARITY_FLAGS = (
+    (1, "drift", "the window's halves differ by more than 3 combined sems"),
+    (2, "late_transient", "the transient detected from the data ends more than a quarter into the window"),
+    (4, "few_samples", "a half of the window has fewer than 6 independent samples: the drift test cannot decide"),
+)
+I_FLAG_SHIFT = 8
+# adaptive/decision values.
+ADAPTIVE_DECISIONS = {-1: "not reached", 0: "start", 1: "more", 2: "target met", 3: "max_replicas", 4: "failure limit"}
+SIGNIFICANCE = 0.01  # kAggregateSignificance
+
+
+def aggregate_flag_names(bits: int) -> list[str]:
+    return [name for bit, name, _, _ in AGGREGATE_FLAGS if int(bits) & bit]
+
+
+def aggregate_flag_letters(bits: int) -> str:
+    return "".join(letter if int(bits) & bit else "." for bit, _, letter, _ in AGGREGATE_FLAGS)
+
+
+def stationarity_names(bits: int) -> list[str]:
+    """'delta z: drift', 'I: few_samples', ... of one case's stationarity_flags."""
+    out = []
+    for label, shift in (("delta z", 0), ("I", I_FLAG_SHIFT)):
+        out += [f"{label}: {name}" for bit, name, _ in STATIONARITY_FLAGS if (int(bits) >> shift) & bit]
+    return out
 # attempts/outcome; 4 is written by src/campaign/runner.cpp (kAttemptSuperseded).
 ATTEMPT_OUTCOMES = {0: "interrupted", 1: "running (never finished)", 2: "done", 3: "failed",
                     4: "superseded by a rerun"}
@@ -61,6 +104,7 @@ SCHEMA = {
     "cases/dc": ("cases", "length"),
     "cases/status": ("cases", "enum"),
     "cases/reason": ("cases", "text"),
+    "cases/modified": ("cases", "1"),
     "cases/worker_rank": ("cases", "1"),
     "cases/host": ("cases", "text"),
     "cases/start_time": ("cases", "s since epoch"),
@@ -77,6 +121,10 @@ SCHEMA = {
     "cases/initial_delta_z": ("cases", "length"),
     "cases/delta_z_mean": ("cases", "length"),
     "cases/delta_z_sem": ("cases", "length"),
+    "cases/delta_z_inefficiency": ("cases", "strobes"),
+    "cases/delta_z_drift_z": ("cases", "1"),
+    "cases/delta_z_halves_diff": ("cases", "length"),
+    "cases/delta_z_transient": ("cases", "periods"),
     "cases/delta_z_samples": ("cases", "1"),
     "cases/z_outside_mean": ("cases", "length"),
     "cases/strobe_time": ("cases,max_periods", "time"),
@@ -88,6 +136,12 @@ SCHEMA = {
     "cases/I_per_period": ("cases", "grains/period"),
     "cases/I_period": ("cases,max_window", "grains"),
     "cases/gross_period": ("cases,max_window", "crossings"),
+    "cases/I_period_sem": ("cases", "grains"),
+    "cases/I_period_inefficiency": ("cases", "periods"),
+    "cases/I_period_drift_z": ("cases", "1"),
+    "cases/I_period_halves_diff": ("cases", "grains"),
+    "cases/I_period_transient": ("cases", "periods"),
+    "cases/stationarity_flags": ("cases", "bits"),
     "cases/flow_jx": ("cases,flow_nz,flow_nx", "grains"),
     "cases/flow_jz": ("cases,flow_nz,flow_nx", "grains"),
     "cases/displacement_x": ("cases,flow_nz,flow_nx", "length"),
@@ -120,6 +174,21 @@ SCHEMA = {
     "aggregates/I_n": ("grid_points", "1"),
     "aggregates/done": ("grid_points", "1"),
     "aggregates/failed": ("grid_points", "1"),
+    "aggregates/requested": ("grid_points", "1"),
+    "aggregates/failure_fraction": ("grid_points", "1"),
+    "aggregates/nonstationary": ("grid_points", "1"),
+    "aggregates/delta_z_halves_p": ("grid_points", "1"),
+    "aggregates/I_halves_p": ("grid_points", "1"),
+    "aggregates/memory_slope": ("grid_points", "1"),
+    "aggregates/memory_slope_se": ("grid_points", "1"),
+    "aggregates/memory_p": ("grid_points", "1"),
+    "aggregates/flags": ("grid_points", "bits"),
+    "adaptive/requested": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/decision": ("adaptive_rounds,grid_points", "enum"),
+    "adaptive/done": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/failed": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/delta_z_sem": ("adaptive_rounds,grid_points", "length"),
+    "adaptive/I_sem": ("adaptive_rounds,grid_points", "grains"),
     "attempts/case_id": ("attempts", "1"),
     "attempts/run": ("attempts", "1"),
     "attempts/outcome": ("attempts", "enum"),
@@ -144,6 +213,14 @@ SCHEMA = {
 # Added to schema version 1 after its first archives were written (commit
 # ae85584): absent from older version-1 archives, so optional here.
 LATE_DATASETS = ("attempts/write_s", "runs/setup_s", "runs/finalise_s", "runs/scheduler_busy_s")
+# New in schema version 2 (since = 2 in schema.cpp): read as missing values from version-1 archives.
+SINCE_2 = tuple(k for k in SCHEMA if k.startswith(("adaptive/", "aggregates/requested", "aggregates/failure_fraction",
+                                                   "aggregates/nonstationary", "aggregates/delta_z_halves_p",
+                                                   "aggregates/I_halves_p", "aggregates/memory", "aggregates/flags",
+                                                   "cases/modified", "cases/stationarity_flags")) or
+                k.endswith(("_inefficiency", "_drift_z", "_halves_diff", "_transient", "I_period_sem")))
+# Only in adaptive campaigns (attribute adaptive_rounds > 0).
+ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
 PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
@@ -172,6 +249,39 @@ def format_number(v, digits: int = 4) -> str:
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "nan"
     return f"{float(v):.{digits}g}"
+
+
+def _mean_is_zero_p(values) -> float:
+    """Two-sided Student t p value of mean = 0 (MeanIsZeroP in src/archive/aggregates.cpp)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size < 3:
+        return math.nan
+    sem = v.std(ddof=1) / math.sqrt(v.size)
+    if sem == 0:
+        return 1.0 if v.mean() == 0 else 0.0
+    from scipy import stats
+
+    return float(2 * stats.t.sf(abs(v.mean() / sem), v.size - 1))
+
+
+def _slope_test(x, y) -> tuple[float, float, float]:
+    """Least-squares slope of y on x, its standard error and the two-sided p of slope = 0."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    n = x.size
+    sxx = float(np.sum((x - x.mean()) ** 2)) if n else 0.0
+    if n < 3 or sxx <= 0:
+        return math.nan, math.nan, math.nan
+    slope = float(np.sum((x - x.mean()) * (y - y.mean())) / sxx)
+    resid = y - y.mean() - slope * (x - x.mean())
+    se = math.sqrt(float(np.sum(resid ** 2)) / (n - 2) / sxx)
+    if se == 0:
+        return slope, se, (1.0 if slope == 0 else 0.0)
+    from scipy import stats
+
+    return slope, se, float(2 * stats.t.sf(abs(slope / se), n - 2))
 
 
 def mean_sem(values) -> tuple[float, float, int]:
@@ -313,6 +423,7 @@ class Archive:
         self.flow_nz = int(attrs["flow_nz"])
         self.snapshot_frames = int(attrs["snapshot_frames"])
         self.sub_particles = int(attrs["sub_particles"])
+        self.adaptive_rounds = int(attrs["adaptive_rounds"]) if "adaptive_rounds" in attrs else 0
         axes = _text(attrs["axes"])
         self.axes: list[str] = axes.split("\n") if axes else []
         if self.n_cases < 0 or self.grid_points < 0 or self.max_periods < 1:
@@ -345,6 +456,11 @@ class Archive:
         if name not in self.h5:
             if name in SNAPSHOT_DATASETS:
                 raise ArchiveError(f"'{self.path}' has no snapshots (snapshot_frames = {self.snapshot_frames})")
+            if name in ADAPTIVE_DATASETS:
+                raise ArchiveError(f"'{self.path}' is not an adaptive campaign (no /adaptive decisions)")
+            if name in SINCE_2 and self.schema_version < 2:
+                n = self.grid_points if name.startswith("aggregates/") else self.n_cases
+                return np.full(n, np.nan)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
         ds = self.h5[name]
         if ds.dtype.kind == "S":
@@ -461,20 +577,29 @@ class Archive:
 
     # -- aggregates ------------------------------------------------------
     def compute_aggregates(self) -> dict[str, np.ndarray]:
-        """Per grid point statistics over the done cases, like ComputeAggregates()
-        in src/archive/archive.cpp."""
+        """Per grid point statistics and checks over the done cases, like
+        ComputeAggregates() in src/archive/aggregates.cpp (docs/STATISTICS.md 2)."""
         G = self.grid_points
-        out = {k: np.full(G, np.nan) for k in ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem")}
-        for k in ("delta_z_n", "I_n", "done", "failed"):
+        f64 = ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem", "failure_fraction",
+               "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p")
+        out = {k: np.full(G, np.nan) for k in f64}
+        for k in ("delta_z_n", "I_n", "done", "failed", "requested", "nonstationary", "flags"):
             out[k] = np.zeros(G, dtype=int)
         gi = self.case("grid_index").astype(int)
         s = self.status
         dz, flux = self.case("delta_z_mean"), self.case("I")
+        initial = self.case("initial_delta_z")
+        halves = {"delta_z": self.case("delta_z_halves_diff"), "I": self.case("I_period_halves_diff")}
+        flags = np.nan_to_num(self.case("stationarity_flags")).astype(int)
+        modified = np.nan_to_num(self.case("modified")).astype(int) if self.schema_version >= 2 else \
+            np.zeros(self.n_cases, dtype=int)
         for g in range(G):
             mine = gi == g
             out["done"][g] = np.count_nonzero(mine & (s == DONE))
             out["failed"][g] = np.count_nonzero(mine & (s == FAILED))
+            out["requested"][g] = np.count_nonzero(mine & (s != RESERVED))
             sel = mine & (s == DONE)
+            out["nonstationary"][g] = np.count_nonzero(sel & (flags != 0))
             for name, col in (("delta_z", dz), ("I", flux)):
                 v = col[sel]
                 v = v[np.isfinite(v)]
@@ -484,6 +609,23 @@ class Archive:
                 if v.size >= 2:
                     out[f"{name}_sd"][g] = v.std(ddof=1)
                     out[f"{name}_sem"][g] = out[f"{name}_sd"][g] / math.sqrt(v.size)
+                out[f"{name}_halves_p"][g] = _mean_is_zero_p(halves[name][sel])
+            total = out["done"][g] + out["failed"][g]
+            if total:
+                out["failure_fraction"][g] = out["failed"][g] / total
+            out["memory_slope"][g], out["memory_slope_se"][g], out["memory_p"][g] = _slope_test(initial[sel], dz[sel])
+            bits = 0
+            if out["failure_fraction"][g] > 0.1:
+                bits |= 1
+            if out["delta_z_halves_p"][g] < SIGNIFICANCE or out["I_halves_p"][g] < SIGNIFICANCE:
+                bits |= 2
+            if out["memory_p"][g] < SIGNIFICANCE:
+                bits |= 4
+            if out["done"][g] < 3:
+                bits |= 16
+            if np.any(modified[sel] != 0):
+                bits |= 32
+            out["flags"][g] = bits
         out["source"] = "computed"
         return out
 
@@ -491,12 +633,49 @@ class Archive:
         """/aggregates as written by the last finished sweep/resume/rerun, or
         None if they were never written (done = -1, the fill value)."""
         names = ("delta_z_mean", "delta_z_sd", "delta_z_sem", "delta_z_n", "I_mean", "I_sd", "I_sem", "I_n",
-                 "done", "failed")
+                 "done", "failed", "requested", "failure_fraction", "nonstationary", "delta_z_halves_p", "I_halves_p",
+                 "memory_slope", "memory_slope_se", "memory_p", "flags")
         out = {k: np.asarray(self.read("aggregates/" + k)) for k in names}
         if out["done"].size and np.any(out["done"] < 0):
             return None
         out["source"] = "archive"
         return out
+
+    def adaptive_decisions(self) -> list[dict] | None:
+        """Adaptive campaigns: the last decision of each grid point (round,
+        decision name, requested, done, failed, sems); None otherwise."""
+        if self.adaptive_rounds <= 0:
+            return None
+        decision = np.asarray(self.read("adaptive/decision"))
+        cols = {k: np.asarray(self.read("adaptive/" + k)) for k in ("requested", "done", "failed", "delta_z_sem",
+                                                                     "I_sem")}
+        out = []
+        for g in range(self.grid_points):
+            reached = np.flatnonzero(decision[:, g] >= 0)
+            if not reached.size:
+                out.append(None)
+                continue
+            r = int(reached[-1])
+            out.append({"round": r, "decision": ADAPTIVE_DECISIONS.get(int(decision[r, g]), "?"),
+                        **{k: v[r, g].item() for k, v in cols.items()}})
+        return out
+
+    def nonstationary_cases(self) -> list[dict]:
+        """Done cases with a stationarity flag (docs/STATISTICS.md 1.4)."""
+        flags = np.nan_to_num(self.case("stationarity_flags")).astype(int)
+        out = []
+        for c in np.flatnonzero(self.done & (flags != 0)):
+            out.append({"case": int(c), "grid": self.grid_label(int(self.case("grid_index")[c])),
+                        "replica": int(self.case("replica")[c]), "flags": stationarity_names(int(flags[c])),
+                        "delta_z_drift_z": float(self.case("delta_z_drift_z")[c]),
+                        "I_period_drift_z": float(self.case("I_period_drift_z")[c])})
+        return out
+
+    def modified_cases(self) -> list[int]:
+        """Cases whose last attempt ran with a physics override (cases/modified)."""
+        if self.schema_version < 2:
+            return []
+        return [int(c) for c in np.flatnonzero(np.nan_to_num(self.case("modified")) != 0)]
 
     def aggregates(self) -> dict[str, np.ndarray]:
         """Per grid point aggregates: /aggregates when written and consistent

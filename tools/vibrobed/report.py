@@ -76,14 +76,16 @@ def quality_notes(a: va.Archive) -> list[tuple[str, str]]:
         c = np.flatnonzero(mask & done)
         s = ", ".join(str(int(x)) for x in c[:20])
         return f"{c.size} case(s): {s}{' …' if c.size > 20 else ''}"
-    for col, what in (("delta_z_mean", "Δz mean"), ("I", "I"), ("delta_z_sem", "Δz block sem (within-run)")):
+    for col, what in (("delta_z_mean", "Δz mean"), ("I", "I"), ("delta_z_sem", "Δz sem within the run")):
         v = column(col)
         if v is None:
             continue
         bad = ~np.isfinite(v)
         if np.any(bad & done):
             cls = "warn" if col == "delta_z_sem" else "bad"
-            extra = " (fewer than 2 blocks of 4 strobes in the window)" if col == "delta_z_sem" else ""
+            extra = (" (the window is too short for a correlation-aware sem, docs/STATISTICS.md 1.1; the replicas' "
+                     "spread still gives the grid point's error bar)") if col == "delta_z_sem" else \
+                " (the case produced no value: it cannot enter the aggregates)"
             notes.append((cls, f"done cases with NaN {what}{extra}: {cases(bad)}"))
     strain = column("max_spring_strain")
     torn = a.scene_value("run.torn_strain", 0.5)
@@ -93,10 +95,26 @@ def quality_notes(a: va.Archive) -> list[tuple[str, str]]:
                               f"{cases(strain > 0.5)}; worst {np.nanmax(strain[done]):.3f}"))
     out = column("max_grains_outside")
     if out is not None and np.any((out > 0) & done):
-        notes.append(("bad", f"grains found outside the vessel: {cases(out > 0)}"))
+        notes.append(("bad", f"grains found outside the vessel: {cases(out > 0)}; max {int(np.max(out[done]))} "
+                             "per case. Meaning: at some strobe a grain's centre was beyond a side wall or below the "
+                             "bottom line. Beside a wall it is a leak (docs/MODEL.md §3): the escaped grain gains "
+                             "energy from the plate and spoils that case's flow and Δz, so drop or rerun the case. "
+                             "Below the bottom only, it is the soft plate giving way under the bed's weight "
+                             "(docs/ACCURACY.md §5); one or two grains for a strobe are harmless, more mean the bed "
+                             "sinks into the plate (compare max_overlap 'plate')."))
     below = column("max_below_bottom")
     if below is not None and np.any((below > 0) & done):
-        notes.append(("warn", f"sub-particles below the bottom line: {cases(below > 0)}"))
+        notes.append(("warn", f"sub-particles below the bottom line: {cases(below > 0)}; max "
+                              f"{int(np.max(below[done]))} per case. Meaning: a centre or ring disc was pressed "
+                              "past the line z = 0 where the plate's penalty spring acts, i.e. a plate overlap larger "
+                              "than the disc's own radius. It does not matter for Δz and I as long as the count is a "
+                              "few discs of the bottom layer (normal at Γ 7 and for heavy beds, docs/ACCURACY.md §5); "
+                              "a growing count means the plate is too soft for the drive."))
+    modified = a.modified_cases()
+    if modified:
+        notes.append(("bad", f"case(s) modified by a physics override (rerun --set --allow-physics-change, the "
+                             f"command is in the Runs table): {', '.join(map(str, modified[:20]))}. They are not the "
+                             "campaign's own cases; their grid points carry the 'modified' flag."))
     folded = column("max_folded_grains")
     if folded is not None and np.any((folded > 0) & done):
         notes.append(("warn", f"folded grains (a ring disc pushed past its own centre; a limit of the soft model, "
@@ -186,7 +204,13 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
                  "figures and tables show the done cases only</div>")
     else:
         state = "complete" + (f", {c['failed']} failed" if c["failed"] else "")
-        p.append(f"<div class='ok'>{c['done']} of {a.n_cases} cases done ({esc(state)})</div>")
+        requested = a.n_cases - c.get("reserved", 0)
+        p.append(f"<div class='ok'>{c['done']} of {requested} cases done ({esc(state)})</div>")
+    n_flagged = int(np.count_nonzero(np.asarray(agg["flags"]) != 0))
+    if n_flagged:
+        names = sorted({n for g in range(a.grid_points) for n in va.aggregate_flag_names(int(agg["flags"][g]))})
+        p.append(f"<div class='banner'>{n_flagged} of {a.grid_points} grid points flagged ({esc(', '.join(names))}): "
+                 "see the checks under the aggregates</div>")
     axes = ", ".join(a.axes) if a.axes else "none (one grid point)"
     p.append(table(["archive", "schema", "cases", "grid points", "replicas", "axes", "campaign seed", "created"],
                    [[os.path.abspath(a.path), a.schema_version, a.n_cases, a.grid_points, a.replicas, axes,
@@ -202,16 +226,57 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
     header = ["grid"] + [va.AXIS_LABELS.get(k, k) for k in a.axes]
     if not a.axes:
         header += ["Γ", "ω", "Dc"]
-    header += ["Δz mean ± sem (n)", "I mean ± sem (n)", "done/failed"]
+    header += ["Δz mean ± sem (n)", "I mean ± sem (n)", "done/failed", "failure fraction", "non-stationary",
+               "halves p (Δz)", "halves p (I)", "memory slope ± se (p)", "flags"]
+    decisions = a.adaptive_decisions()
+    if decisions is not None:
+        header.append("adaptive decision")
     rows = []
     for g in range(a.grid_points):
         vals = [va.format_number(v) for v in a.grid_dict(g).values()] if a.axes else \
             [va.format_number(drive[k][g]) for k in ("gamma", "omega", "dc")]
-        rows.append([g] + vals + [
+        slope = agg["memory_slope"][g]
+        memory = (f"{slope:+.2f} ± {agg['memory_slope_se'][g]:.2f} (p {agg['memory_p'][g]:.2g})"
+                  if np.isfinite(slope) else "–")
+        bits = int(agg["flags"][g])
+        row = [g] + vals + [
             va.format_mean_sem(agg["delta_z_mean"][g], agg["delta_z_sem"][g], int(agg["delta_z_n"][g])),
             va.format_mean_sem(agg["I_mean"][g], agg["I_sem"][g], int(agg["I_n"][g]), digits=4),
-            f"{int(agg['done'][g])}/{int(agg['failed'][g])} of {a.replicas}"])
+            f"{int(agg['done'][g])}/{int(agg['failed'][g])} of {int(agg['requested'][g])}",
+            va.format_number(agg["failure_fraction"][g], 2), int(agg["nonstationary"][g]),
+            va.format_number(agg["delta_z_halves_p"][g], 2), va.format_number(agg["I_halves_p"][g], 2), memory,
+            ", ".join(va.aggregate_flag_names(bits)) or "none"]
+        if decisions is not None:
+            d = decisions[g]
+            row.append("–" if d is None else f"{d['decision']} (round {d['round']}, {d['requested']} requested)")
+        rows.append(row)
     p.append(table(header, rows))
+    flagged = int(np.count_nonzero(np.asarray(agg["flags"]) != 0))
+    n_points = a.grid_points
+    by_flag = {name: int(np.count_nonzero(np.asarray(agg["flags"]).astype(int) & bit))
+               for bit, name, _, _ in va.AGGREGATE_FLAGS}
+    p.append("<p>Checks of every grid point (docs/STATISTICS.md 2); a flagged mean is not to be quoted without its "
+             "flag:</p><ul>")
+    for bit, name, _, meaning in va.AGGREGATE_FLAGS:
+        p.append(f"<li><b>{esc(name)}</b> ({by_flag[name]} of {n_points}): {esc(meaning)}</li>")
+    p.append("</ul>")
+    p.append(f"<p class='{'warn' if by_flag['memory'] else ''}'>memory flagged at {by_flag['memory']} of {n_points} "
+             f"grid points ({va.SIGNIFICANCE * n_points:.2g} expected by chance at p &lt; {va.SIGNIFICANCE}); drift "
+             f"at {by_flag['drift']} (up to {2 * va.SIGNIFICANCE * n_points:.2g} by chance: two tests).</p>")
+
+    nonstationary = a.nonstationary_cases()
+    p.append("<h2>Stationarity of the cases</h2>")
+    p.append("<p>Each done case's window is tested on its own (docs/STATISTICS.md 1): " + "; ".join(
+        f"<b>{esc(name)}</b>: {esc(meaning)}" for _, name, meaning in va.STATIONARITY_FLAGS) +
+        ". A flagged case still counts in the aggregates; its grid point's halves test says whether the "
+        "replicas agree.</p>")
+    if nonstationary:
+        p.append(table(["case", "grid point", "replica", "flags", "drift z (Δz)", "drift z (I)"],
+                       [[n["case"], n["grid"], n["replica"], ", ".join(n["flags"]),
+                         va.format_number(n["delta_z_drift_z"], 3), va.format_number(n["I_period_drift_z"], 3)]
+                        for n in nonstationary], left={1, 3}))
+    else:
+        p.append(f"<p>All {a.n_done} done cases are stationary.</p>")
 
     notes = quality_notes(a)
     if notes:

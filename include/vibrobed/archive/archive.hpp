@@ -94,6 +94,7 @@ enum AggregateFlag : int {
   kAggregateMemory = 1 << 2,        // the memory slope is significant
   kAggregateTargetMissed = 1 << 3,  // adaptive: stopped above the sem target
   kAggregateFewReplicas = 1 << 4,   // fewer than 3 done replicas
+  kAggregateModified = 1 << 5,      // a done replica ran with a physics override (cases/modified)
 };
 inline constexpr double kFailureFractionFlag = 0.1;
 inline constexpr double kAggregateSignificance = 0.01;  // p below: drift or memory
@@ -132,6 +133,7 @@ struct CaseSummary {
   std::vector<double> delta_z_mean, I;
   std::vector<double> initial_delta_z, delta_z_halves_diff, I_period_halves_diff;  // NaN in schema-1 archives
   std::vector<int> stationarity_flags;
+  std::vector<int> modified;  // cases/modified: 1 when a physics override was applied
   std::vector<std::string> reason;
   std::vector<std::vector<double>> params;  // [case][axis]
 };
@@ -161,6 +163,8 @@ class Archive {
   void WriteResult(std::int64_t case_id, const CaseResult& result, int rank, const std::string& host, double start_time,
                    double end_time);
   void WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason);
+  // cases/modified of one case (rerun --set with --allow-physics-change).
+  void WriteModified(std::int64_t case_id, bool modified);
   void WriteAttempt(std::int64_t slot, const AttemptRecord& attempt);
   void WriteAttemptOutcome(std::int64_t slot, int outcome, const std::string& reason);
   void WriteRun(std::int64_t slot, const RunRecord& run);

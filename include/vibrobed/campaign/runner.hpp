@@ -32,8 +32,18 @@ struct RunnerOptions {
 struct RerunSelection {
   bool failed = false;
   std::vector<std::int64_t> case_ids;
-  std::string where;  // e.g. "gamma==7 && omega==3"
+  std::string where;  // e.g. "drive.gamma==7 && omega==3"
+  std::vector<std::string> set;  // "section.key=value" overrides (rerun_overrides.hpp)
+  bool allow_physics_change = false;
 };
+
+// Sub-particle steps per second of one worker, for plans: the paper's case
+// runs at 20 ns per sub-particle step on the reference machine (docs/PERFORMANCE.md).
+inline constexpr double kPlanThroughput = 5.0e7;
+
+// sweep --dry-run: prints the plan (cases, grid, replicas, archive size, cost
+// and time estimates) and creates nothing. No MPI.
+int DryRun(const std::string& campaign_file, const std::optional<std::string>& out);
 
 int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options);

@@ -1,0 +1,98 @@
+// Pure functions of the campaign layer behind the CLI: the ETA estimator, the
+// --where vocabulary (full keys, unambiguous short names) and the rerun --set
+// key classes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "progress.hpp"
+#include "rerun_overrides.hpp"
+#include "where_filter.hpp"
+
+namespace vibrobed::campaign {
+namespace {
+
+TEST(EtaEstimate, UnknownBeforeAnyCaseCompleted) {
+  EtaInput in;
+  in.pending_cost = 100;
+  EXPECT_TRUE(std::isnan(EstimateEta(in)));
+}
+
+TEST(EtaEstimate, RemainingCostTimesMeasuredRateOverWorkers) {
+  // 21 of 216 equal cases done at 10 s each, 2 workers each 5 s into a case:
+  // 193 not started -> (193 * 10 + 2 * 5) / 2 = 970 s, not seconds.
+  EtaInput in;
+  in.pending_cost = 193;
+  in.running = {{1.0, 5.0}, {1.0, 5.0}};
+  in.done_cost = 21;
+  in.done_wall_s = 210;
+  in.workers = 2;
+  EXPECT_DOUBLE_EQ(EstimateEta(in), 970.0);
+}
+
+TEST(EtaEstimate, RateIsPerUnitCostNotPerCase) {
+  // Done: cost 100 in 50 s -> 0.5 s per unit; 1000 left on one worker: 500 s.
+  EtaInput in;
+  in.pending_cost = 1000;
+  in.done_cost = 100;
+  in.done_wall_s = 50;
+  EXPECT_DOUBLE_EQ(EstimateEta(in), 500.0);
+  in.workers = 4;
+  EXPECT_DOUBLE_EQ(EstimateEta(in), 125.0);
+}
+
+TEST(EtaEstimate, NeverLessThanTheLongestRunningCaseNeeds) {
+  EtaInput in;
+  in.running = {{10.0, 2.0}, {1.0, 0.0}};
+  in.done_cost = 1;
+  in.done_wall_s = 1;
+  in.workers = 4;
+  EXPECT_DOUBLE_EQ(EstimateEta(in), 8.0);  // (8 + 1) / 4 < 8
+  in.running = {{10.0, 20.0}};             // overran its estimate: nothing left, not negative
+  EXPECT_DOUBLE_EQ(EstimateEta(in), 0.0);
+}
+
+TEST(WhereVocabulary, ShortNameSharedByAnAxisAndABuiltinIsRefusedWithCandidates) {
+  const WhereVocabulary v = CampaignWhereVocabulary({"grains.count", "contact.gamma"});
+  try {
+    WhereFilter f("gamma==1", v);
+    FAIL() << "ambiguous 'gamma' was accepted";
+  } catch (const WhereError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'gamma' is ambiguous"), std::string::npos) << what;
+    EXPECT_NE(what.find("drive.gamma"), std::string::npos) << what;
+    EXPECT_NE(what.find("contact.gamma"), std::string::npos) << what;
+  }
+}
+
+TEST(WhereVocabulary, FullKeysAndUnambiguousShortNames) {
+  const std::vector<std::string> axes = {"grains.count", "contact.gamma"};
+  const WhereVocabulary v = CampaignWhereVocabulary(axes);
+  // Case: drive Gamma 7, contact gamma 1, 150 grains.
+  const CaseVariables c = CaseWhereVariables(axes, {150, 1}, 7, 3, 30, 0, 5, 2);
+  EXPECT_TRUE(WhereFilter("drive.gamma == 7", v).Matches(c));
+  EXPECT_FALSE(WhereFilter("drive.gamma == 1", v).Matches(c));
+  EXPECT_TRUE(WhereFilter("contact.gamma==1 && count==150", v).Matches(c));
+  EXPECT_FALSE(WhereFilter("contact.gamma==7", v).Matches(c));
+  EXPECT_TRUE(WhereFilter("omega==3 && dc==30 && tube.dc==30 && status==done", v).Matches(c));
+  EXPECT_THROW(WhereFilter("k==1", v), WhereError);
+}
+
+TEST(WhereVocabulary, AnAxisOnTheBuiltinKeyIsNotAmbiguous) {
+  const std::vector<std::string> axes = {"drive.gamma", "tube.dc"};
+  const WhereVocabulary v = CampaignWhereVocabulary(axes);
+  const CaseVariables c = CaseWhereVariables(axes, {7, 18}, 7, 3, 18, 1, 3, 3);
+  EXPECT_TRUE(WhereFilter("gamma==7 && dc==18 && replica==1 && status==failed", v).Matches(c));
+  EXPECT_TRUE(WhereFilter("drive.gamma==5 || case==3", v).Matches(c));
+}
+
+TEST(RerunOverrides, RunControlKeys) {
+  EXPECT_TRUE(IsRunControlKey("run.wall_time_limit_s"));
+  EXPECT_TRUE(IsRunControlKey("run.max_dt_fraction"));
+  for (const char* physics : {"run.dt", "run.periods", "run.torn_strain", "drive.gamma", "contact.k", "run.seed"}) {
+    EXPECT_FALSE(IsRunControlKey(physics)) << physics;
+  }
+}
+
+}  // namespace
+}  // namespace vibrobed::campaign
