@@ -264,13 +264,16 @@ int PrintStatus(const std::string& path, bool json) {
         std::printf("%s%zu", k ? ", " : "case ", nonstationary_cases[k]);
       }
       std::printf("%s\n", nonstationary_cases.size() > 20 ? ", ..." : "");
+      std::printf("  (drift: the window's halves differ by > 3 sem; late_transient: the transient found in the data "
+                  "ends late in the window; few_samples: the window is too short to tell; status --json lists "
+                  "each case's flags)\n");
     }
     if (!modified_cases.empty()) {
       std::printf("\n%zu case(s) modified by a physics override (see the rerun runs in /runs/command)\n",
                   modified_cases.size());
     }
     std::printf("\naggregates over finished replicas (mean +- sem over replicas)\n");
-    std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s%s\n", "grid point", "delta z", "I", "done/f", "halves",
+    std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s%s\n", "grid point", "delta z", "I", "done/f", "p(dz)",
                 "p(I)", "memory slope", "flags", l.adaptive_rounds > 0 ? " adaptive" : "");
     for (std::size_t g = 0; g < agg.size(); ++g) {
       const auto& r = agg[g];
@@ -287,7 +290,9 @@ int PrintStatus(const std::string& path, bool json) {
       }
       std::printf("\n");
     }
-    std::printf("\nflags (docs/STATISTICS.md 2; '.' = not raised)\n");
+    std::printf("\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "
+                "its p (2.2)\n");
+    std::printf("flags (docs/STATISTICS.md 2; '.' = not raised)\n");
     for (int bit = 0; bit < kFlagBits; ++bit) std::printf("  %c %s\n", kFlagLetters[bit], FlagExplanation(bit));
     const double n = static_cast<double>(agg.size());
     std::printf("\nmemory flagged at %d of %zu grid points (%.2g expected by chance at p < %g)\n", per_flag[2],

@@ -312,6 +312,8 @@ def test_report_explains_every_check_and_flag(campaign_archive, tmp_path):
     copy = tmp_path / "flags.h5"
     shutil.copy(campaign_archive, copy)
     with h5py.File(copy, "r+") as f:
+        for name in ("max_grains_outside", "max_below_bottom", "stationarity_flags", "modified"):
+            f["cases/" + name][:] = 0
         f["cases/max_grains_outside"][0] = 2
         f["cases/max_below_bottom"][1] = 3
         f["cases/stationarity_flags"][2] = 1 | (4 << 8)  # delta z drift, I few samples

@@ -29,6 +29,12 @@ def test_reader_schema_matches_schema_cpp():
         assert va.SCHEMA[name][1] == units, name
 
 
+def test_reader_knows_which_datasets_are_new_in_version_2():
+    text = (ROOT / "src" / "archive" / "schema.cpp").read_text()
+    since_2 = set(re.findall(r'\{"([a-z_]+/[A-Za-z_]+)",[^{}]*?, 2\}', text, re.S))
+    assert since_2 and set(va.SINCE_2) == since_2, sorted(set(va.SINCE_2) ^ since_2)
+
+
 def test_archive_md_documents_every_dataset():
     doc = (ROOT / "docs" / "ARCHIVE.md").read_text()
     missing = [n for n in schema_cpp() if f"`{n}`" not in doc and f"`{n.split('/')[1]}`" not in doc]
@@ -81,10 +87,13 @@ def test_every_dataset_is_documented_and_shaped(campaign_archive, snapshot_archi
             dims = {"cases": a.n_cases, "axes": max(1, len(a.axes)), "max_periods": a.max_periods,
                     "max_window": a.max_window, "flow_nx": a.flow_nx, "flow_nz": a.flow_nz,
                     "snapshot_frames": a.snapshot_frames, "sub_particles": a.sub_particles,
-                    "grid_points": a.grid_points}
+                    "grid_points": a.grid_points, "adaptive_rounds": a.adaptive_rounds}
             for name, (shape, units) in va.SCHEMA.items():
                 if name in va.SNAPSHOT_DATASETS and not snapshots:
                     assert name not in a.h5
+                    continue
+                if name in va.ADAPTIVE_DATASETS and a.adaptive_rounds == 0:
+                    assert name not in a.h5  # only in adaptive campaigns
                     continue
                 assert name in a.h5, f"{path.name}: {name} missing"
                 ds = a.h5[name]
