@@ -1,5 +1,6 @@
 // vibrobed run SCENE: one case from the command line.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -32,6 +33,7 @@ class ProgressLine {
  public:
   ProgressLine() : tty_(isatty(STDERR_FILENO) != 0) {}
   void Update(std::string_view stage, double fraction) {
+    if (!spdlog::should_log(spdlog::level::info)) return;  // -q
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000) && fraction < 1.0) return;
     last_ = now;
@@ -146,7 +148,7 @@ int RunOneCase(const RunOptions& o) {
     scene = doc.Build();
     scene_text = doc.text();
   } catch (const scene::InputError& e) {
-    std::fprintf(stderr, "vibrobed: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return campaign::kExitBadInput;
   }
   if (o.out) {
@@ -154,11 +156,11 @@ int RunOneCase(const RunOptions& o) {
     const fs::path out(*o.out);
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (fs::exists(out, ec)) {
-      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n", o.out->c_str());
+      spdlog::error("output '{}' already exists; remove it or choose another --out", *o.out);
       return campaign::kExitBadInput;
     }
     if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n", dir.c_str());
+      spdlog::error("output directory '{}' does not exist or is not writable", dir.string());
       return campaign::kExitBadInput;
     }
     // Refuse a full disk before the case runs, not after.
@@ -182,7 +184,7 @@ int RunOneCase(const RunOptions& o) {
     try {
       WriteCaseArchive(o, scene, scene_text, r, start, end);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", o.out->c_str(), e.what());
+      spdlog::error("writing '{}' failed: {}", *o.out, e.what());
       std::error_code ec;
       fs::remove(*o.out + ".partial", ec);
       // HDF5 keeps a file whose closing flush failed (e.g. the disk filled up) and

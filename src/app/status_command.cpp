@@ -1,6 +1,7 @@
 // vibrobed status ARCHIVE: progress, failures, per-case stationarity, and per
 // grid point the aggregates with their checks (docs/STATISTICS.md). No MPI.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <cstdio>
@@ -104,7 +105,7 @@ int PrintStatus(const std::string& path, bool json) {
     const archive::Layout& l = a.layout();
     const archive::CaseSummary s = a.ReadSummary();
     // From the case rows, not /aggregates: an interrupted campaign has none yet.
-    const std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
+    std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
     int counts[5] = {0, 0, 0, 0, 0};
     for (int st : s.status) {
@@ -124,6 +125,14 @@ int PrintStatus(const std::string& path, bool json) {
           if (rounds[r][g].decision != static_cast<int>(archive::AdaptiveOutcome::kNotReached)) {
             last[g] = {static_cast<int>(r), rounds[r][g]};
           }
+        }
+      }
+      // As the runner marks the aggregates it writes (MarkTargetsMissed): stopped above the target.
+      for (std::size_t g = 0; g < agg.size(); ++g) {
+        const int d = last[g].decision.decision;
+        if (last[g].round >= 0 && (d == static_cast<int>(archive::AdaptiveOutcome::kMaxReplicas) ||
+                                   d == static_cast<int>(archive::AdaptiveOutcome::kFailureLimit))) {
+          agg[g].flags |= archive::kAggregateTargetMissed;
         }
       }
     }
@@ -305,7 +314,7 @@ int PrintStatus(const std::string& path, bool json) {
     }
     return 0;
   } catch (const archive::ArchiveError& e) {
-    std::fprintf(stderr, "vibrobed: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return campaign::kExitBadInput;
   }
 }

@@ -36,7 +36,7 @@ double Now() { return std::chrono::duration<double>(std::chrono::system_clock::n
 
 // The groups, and the root attributes that say what the file is and its layout.
 void CreateLayout(hid_t file, const Layout& layout, const Provenance& provenance) {
-  for (const char* group : {"cases", "grid", "aggregates", "attempts", "runs", "provenance"}) {
+  for (const char* group : {"cases", "grid", "aggregates", "attempts", "runs", "provenance", "adaptive"}) {
     H5Handle g{
         Check(H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), std::string("create group ") + group),
         H5Gclose};

@@ -152,3 +152,39 @@ set = { "run.wall_time_limit_s" = 0.001 }
     assert r.code == EXIT_DONE, r
     with h5py.File(archive, "r") as f:
         assert list(f["cases/status"][()]) == [DONE] * 8 and not np.any(f["cases/modified"][()])
+
+
+ADAPTIVE_CAMPAIGN = """[campaign]
+name = "adaptive"
+scene = "{scene}"
+seed = 3
+
+[set]
+"run.periods" = 2.0
+"run.transient_periods" = 0
+"init.drag_time" = 5.0
+"init.free_settle_time" = 2.0
+
+[adaptive]
+target_sem_delta_z = 1e-9
+min_replicas = 3
+max_replicas = 4
+batch = 1
+"""
+
+
+def test_status_shows_the_adaptive_decisions(tmp_path):
+    campaign = tmp_path / "adaptive.toml"
+    campaign.write_text(ADAPTIVE_CAMPAIGN.format(scene=SCENE))
+    plan = vibrobed("sweep", campaign, "--dry-run", cwd=tmp_path)
+    assert plan.code == EXIT_DONE and "adaptive: 3 per grid point first, then +1 per round up to 4" in plan.out, plan
+    assert "cases     3 in the first round, at most 4" in plan.out, plan.out
+    archive = tmp_path / "adaptive.h5"
+    vibrobed("sweep", campaign, "--out", archive, cwd=tmp_path)
+    s = status_json(archive, tmp_path)
+    assert s["adaptive"] and s["pending"] == 0 and s["reserved"] == 0 and s["done"] + s["failed"] == 4, s
+    point = s["aggregates"][0]
+    assert point["adaptive"]["decision"] == "max_replicas" and point["adaptive"]["requested"] == 4, point
+    assert "target_missed" in point["flags"] and point["requested"] == 4, point
+    st = vibrobed("status", archive, cwd=tmp_path)
+    assert "max_replicas (round" in st.out and "T target_missed" in st.out, st.out
