@@ -1,5 +1,6 @@
 // vibrobed run SCENE: one case from the command line.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -33,6 +34,7 @@ class ProgressLine {
  public:
   ProgressLine() : tty_(isatty(STDERR_FILENO) != 0) {}
   void Update(std::string_view stage, double fraction) {
+    if (!spdlog::should_log(spdlog::level::info)) return;  // -q
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000) && fraction < 1.0) return;
     last_ = now;
@@ -152,7 +154,7 @@ int RunOneCase(const RunOptions& o) {
     scene = doc.Build();
     scene_text = doc.text();
   } catch (const scene::InputError& e) {
-    std::fprintf(stderr, "vibrobed: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return campaign::kExitBadInput;
   }
   if (o.out) {
@@ -160,13 +162,11 @@ int RunOneCase(const RunOptions& o) {
     const fs::path out(*o.out);
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (fs::exists(out, ec)) {
-      std::fprintf(stderr, "vibrobed: output '%s' already exists; remove it or choose another --out\n",
-                   Shown(*o.out).c_str());
+      spdlog::error("output '{}' already exists; remove it or choose another --out", Shown(*o.out));
       return campaign::kExitBadInput;
     }
     if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      std::fprintf(stderr, "vibrobed: output directory '%s' does not exist or is not writable\n",
-                   Shown(dir.string()).c_str());
+      spdlog::error("output directory '{}' does not exist or is not writable", Shown(dir.string()));
       return campaign::kExitBadInput;
     }
     // Refuse a full disk before the case runs, not after.
@@ -191,7 +191,7 @@ int RunOneCase(const RunOptions& o) {
     try {
       WriteCaseArchive(o, scene, scene_text, r, start, end);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "vibrobed: writing '%s' failed: %s\n", Shown(*o.out).c_str(), Shown(e.what()).c_str());
+      spdlog::error("writing '{}' failed: {}", Shown(*o.out), Shown(e.what()));
       std::error_code ec;
       fs::remove(*o.out + ".partial", ec);
       // HDF5 keeps a file whose closing flush failed (e.g. the disk filled up) and
@@ -201,7 +201,9 @@ int RunOneCase(const RunOptions& o) {
     }
   }
   if (o.json) {
-    std::printf("%s\n", CaseSummaryJson(scene, r).c_str());
+    std::vector<std::string> echoed = o.overrides;
+    if (o.seed) echoed.push_back("run.seed=" + std::to_string(*o.seed));
+    std::printf("%s\n", CaseSummaryJson(scene, r, echoed).c_str());
   } else {
     std::printf("%s: %s%s%s after %ld steps in %.2f s (%.3g sub-particle steps/s)\n", scene.name.c_str(),
                 StatusName(r.status), r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps, r.wall_s,

@@ -29,6 +29,12 @@ def test_reader_schema_matches_schema_cpp():
         assert va.SCHEMA[name][1] == units, name
 
 
+def test_reader_knows_which_datasets_are_new_in_version_2():
+    text = (ROOT / "src" / "archive" / "schema.cpp").read_text()
+    since_2 = set(re.findall(r'\{"([a-z_]+/[A-Za-z_]+)",[^{}]*?, 2\}', text, re.S))
+    assert since_2 and set(va.SINCE_2) == since_2, sorted(set(va.SINCE_2) ^ since_2)
+
+
 def test_archive_md_documents_every_dataset():
     doc = (ROOT / "docs" / "ARCHIVE.md").read_text()
     missing = [n for n in schema_cpp() if f"`{n}`" not in doc and f"`{n.split('/')[1]}`" not in doc]
@@ -39,13 +45,13 @@ def test_archive_md_documents_every_dataset():
 
 def test_open_campaign_archive(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
-        assert a.format == "vibrobed-archive" and a.schema_version == 1
+        assert a.format == "vibrobed-archive" and a.schema_version == 2
         assert a.campaign_name == "toolstest"
         assert a.axes == ["drive.gamma", "tube.dc"]
         assert (a.n_cases, a.grid_points, a.replicas) == (CAMPAIGN_CASES, CAMPAIGN_GRID, 2)
         assert (a.flow_nx, a.flow_nz) == (15, 23)
         assert a.snapshot_frames == 0 and a.sub_particles == 1000
-        assert a.counts == {"pending": 0, "running": 0, "done": CAMPAIGN_CASES, "failed": 0}
+        assert a.counts == {"pending": 0, "running": 0, "done": CAMPAIGN_CASES, "failed": 0, "reserved": 0}
         assert not a.partial
         np.testing.assert_array_equal(a.grid_params, [[5, 30], [5, 18], [7, 30], [7, 18]])
         assert a.grid_label(1) == "Γ=5, Dc=18"
@@ -81,10 +87,13 @@ def test_every_dataset_is_documented_and_shaped(campaign_archive, snapshot_archi
             dims = {"cases": a.n_cases, "axes": max(1, len(a.axes)), "max_periods": a.max_periods,
                     "max_window": a.max_window, "flow_nx": a.flow_nx, "flow_nz": a.flow_nz,
                     "snapshot_frames": a.snapshot_frames, "sub_particles": a.sub_particles,
-                    "grid_points": a.grid_points}
+                    "grid_points": a.grid_points, "adaptive_rounds": a.adaptive_rounds}
             for name, (shape, units) in va.SCHEMA.items():
                 if name in va.SNAPSHOT_DATASETS and not snapshots:
                     assert name not in a.h5
+                    continue
+                if name in va.ADAPTIVE_DATASETS and a.adaptive_rounds == 0:
+                    assert name not in a.h5  # only in adaptive campaigns
                     continue
                 assert name in a.h5, f"{path.name}: {name} missing"
                 ds = a.h5[name]
@@ -130,7 +139,7 @@ def test_unwritten_aggregates_are_computed(campaign_archive, tmp_path):
 def test_partial_archive(partial_archive):
     with va.open_archive(str(partial_archive)) as a:
         assert a.partial
-        assert a.counts == {"pending": 1, "running": 1, "done": 5, "failed": 1}
+        assert a.counts == {"pending": 1, "running": 1, "done": 5, "failed": 1, "reserved": 0}
         assert a.partial_label() == "PARTIAL: 5 of 8 cases done"
         agg = a.aggregates()
         assert agg["source"] == "computed"  # the stored ones count 2 done everywhere
@@ -165,3 +174,11 @@ def test_reader_refuses_bad_files(bad_files, kind):
 def test_reader_refuses_directory(tmp_path):
     with pytest.raises(va.ArchiveError, match="directory"):
         va.open_archive(str(tmp_path))
+
+
+def test_student_p_matches_textbook_values():
+    # t = 2.776 at 4 dof and 2.228 at 10 dof are the two-sided 5 % points; t = 0 is p = 1.
+    assert abs(va.student_two_sided_p(2.776445, 4) - 0.05) < 1e-6
+    assert abs(va.student_two_sided_p(2.228139, 10) - 0.05) < 1e-6
+    assert va.student_two_sided_p(0.0, 6) == 1.0
+    assert va.student_two_sided_p(float("inf"), 6) == 0.0
