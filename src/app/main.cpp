@@ -1,4 +1,4 @@
-// vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, status.
+// vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, status, verify.
 #include <CLI/CLI.hpp>
 #include <boost/mpi/communicator.hpp>
 #include <boost/mpi/environment.hpp>
@@ -54,9 +54,15 @@ int main(int argc, char** argv) {
   rerun_cmd->add_option("archive", archive_path, "campaign archive")->required();
   auto* failed_opt = rerun_cmd->add_flag("--failed", selection.failed, "rerun every failed case");
   auto* case_opt = rerun_cmd->add_option("--case", selection.case_ids, "rerun these case ids");
+  auto* corrupt_opt = rerun_cmd->add_flag(
+      "--corrupt", selection.corrupt, "rerun every committed case whose data no longer match its row checksum");
   auto* where_opt =
       rerun_cmd->add_option("--where", selection.where, "rerun cases matching, e.g. 'gamma==7 && omega==3'");
   add_runner_options(rerun_cmd);
+
+  auto* verify_cmd = cli.add_subcommand(
+      "verify", "check every committed case row against its checksum (exit 0 clean, 5 mismatches; no MPI needed)");
+  verify_cmd->add_option("archive", archive_path, "campaign archive")->required();
 
   bool status_json = false;
   auto* status_cmd = cli.add_subcommand("status", "progress, failures and aggregates of an archive (no MPI needed)");
@@ -77,9 +83,10 @@ int main(int argc, char** argv) {
     return app::RunOneCase(run);
   }
   if (status_cmd->parsed()) return app::PrintStatus(archive_path, status_json);
+  if (verify_cmd->parsed()) return app::VerifyArchive(archive_path);
 
-  if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt) {
-    std::fprintf(stderr, "vibrobed: rerun needs --failed, --case ID... or --where EXPR\n");
+  if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt && !*corrupt_opt) {
+    std::fprintf(stderr, "vibrobed: rerun needs --failed, --corrupt, --case ID... or --where EXPR\n");
     return campaign::kExitBadInput;
   }
   // The runner reads an empty expression as "no --where"; given explicitly, it is an error.

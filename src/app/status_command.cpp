@@ -32,11 +32,23 @@ std::string PlusMinus(double mean, double sem) {
   return text;
 }
 
+// Committed rows whose checksum no longer matches, on stderr (status still reports).
+void WarnCorruptRows(const archive::Archive& a) {
+  const std::vector<std::int64_t> bad = a.CorruptRows();
+  if (bad.empty()) return;
+  std::string ids;
+  for (std::size_t k = 0; k < bad.size() && k < 20; ++k) ids += (k ? " " : "") + std::to_string(bad[k]);
+  std::fprintf(stderr, "vibrobed: warning: %zu case row(s) of '%s' no longer match their checksum (case %s%s): "
+               "see 'vibrobed verify', recompute with 'vibrobed rerun --corrupt'\n",
+               bad.size(), a.path().c_str(), ids.c_str(), bad.size() > 20 ? " ..." : "");
+}
+
 }  // namespace
 
 int PrintStatus(const std::string& path, bool json) {
   try {
     const archive::Archive a = archive::Archive::OpenReadOnly(path);
+    WarnCorruptRows(a);
     const archive::Layout& l = a.layout();
     const archive::CaseSummary s = a.ReadSummary();
     // From the case rows, not /aggregates: an interrupted campaign has none yet.

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 #include "vibrobed/core/random.hpp"
@@ -26,6 +27,20 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign) {
   std::int64_t grid_points = 1;
   for (const auto& axis : campaign.axes) grid_points *= static_cast<std::int64_t>(axis.values.size());
   std::vector<int> index(campaign.axes.size(), 0);
+  // A campaign of one case per grid point with run.seed in [set] (what 'vibrobed
+  // run --out' stores) runs with that seed, not one derived from it: the archive
+  // then reproduces the --seed the case was run with.
+  std::optional<std::uint64_t> fixed_seed;
+  if (campaign.RowsPerGridPoint() == 1) {
+    for (const auto& [key, value] : campaign.set) {
+      if (key == "run.seed") {
+        try {
+          fixed_seed = std::stoull(value);
+        } catch (const std::exception&) {
+        }
+      }
+    }
+  }
   for (std::int64_t g = 0; g < grid_points; ++g) {
     // First axis slowest: decompose g in mixed radix from the last axis.
     std::int64_t rest = g;
@@ -43,7 +58,7 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign) {
       c.case_id = g * campaign.RowsPerGridPoint() + r;
       c.grid_index = g;
       c.replica = r;
-      c.seed = CaseSeed(campaign.seed, identity, r);
+      c.seed = fixed_seed ? *fixed_seed : CaseSeed(campaign.seed, identity, r);
       c.value_index = index;
       table.cases.push_back(c);
     }

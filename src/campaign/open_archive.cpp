@@ -1,5 +1,7 @@
 #include "open_archive.hpp"
 
+#include <sys/stat.h>
+
 #include <boost/mpi/collectives.hpp>
 #include <filesystem>
 
@@ -13,48 +15,64 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Opens an existing archive for resume or rerun: validated read-only on rank 0
-// first, so a foreign or broken file is never opened for writing.
-std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                                             std::string& campaign_text, std::string& scene_text,
-                                             std::string& campaign_name) {
+// What rank 0 reads from the archive, read-only, before anything is locked or
+// opened for writing: a foreign, broken or special file is refused untouched.
+struct Probe {
+  std::string campaign_text, scene_text, campaign_name, axes;
+  std::int64_t cases = 0;
+  std::vector<std::int64_t> corrupt_rows;
+};
+
+bool ProbeExisting(const mpi::communicator& comm, const std::string& path, bool want_corrupt, Probe& probe) {
   std::string error;
   if (comm.rank() == 0) {
+    struct stat st {};
     std::error_code ec;
-    if (!fs::exists(path, ec)) {
+    if (::stat(path.c_str(), &st) != 0) {
       error = fs::exists(path + ".partial", ec)
                   ? "archive '" + path + "' was never completed (its creation was interrupted): run the sweep again"
                   : "archive '" + path + "' does not exist";
+    } else if (!S_ISREG(st.st_mode)) {
+      error = "archive '" + path + "' is not a regular file";
     } else {
-      // Validate before locking, so no lock file is ever made next to a foreign file.
       try {
-        archive::Archive probe = archive::Archive::OpenReadOnly(path);
-        campaign_text = probe.ReadString("provenance/campaign_text");
-        scene_text = probe.ReadString("provenance/scene_text");
-        campaign_name = probe.RootAttribute("campaign_name");
+        archive::Archive a = archive::Archive::OpenReadOnly(path);
+        probe.campaign_text = a.ReadString("provenance/campaign_text");
+        probe.scene_text = a.ReadString("provenance/scene_text");
+        probe.campaign_name = a.RootAttribute("campaign_name");
+        probe.cases = a.layout().cases;
+        for (const auto& key : a.layout().axis_keys) probe.axes += key + "\n";
+        if (want_corrupt) probe.corrupt_rows = a.CorruptRows();
       } catch (const std::exception& e) {
         error = e.what();
       }
-      if (error.empty()) lock.Acquire(path, error);
     }
   }
-  if (!AgreeOk(comm, error)) return std::nullopt;
-  mpi::broadcast(comm, campaign_text, 0);
-  mpi::broadcast(comm, scene_text, 0);
-  mpi::broadcast(comm, campaign_name, 0);
-  return archive::Archive::Open(path, comm);
+  if (!AgreeOk(comm, error)) return false;
+  mpi::broadcast(comm, probe.campaign_text, 0);
+  mpi::broadcast(comm, probe.scene_text, 0);
+  mpi::broadcast(comm, probe.campaign_name, 0);
+  mpi::broadcast(comm, probe.axes, 0);
+  mpi::broadcast(comm, probe.cases, 0);
+  auto n = static_cast<long long>(probe.corrupt_rows.size());
+  mpi::broadcast(comm, n, 0);
+  probe.corrupt_rows.resize(static_cast<std::size_t>(n));
+  if (n > 0) mpi::broadcast(comm, probe.corrupt_rows.data(), static_cast<int>(n), 0);
+  return true;
 }
 
-std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm, const std::string& path,
-                                                  const std::string& campaign_text, const std::string& scene_text,
-                                                  const archive::Archive& archive) {
+std::optional<CampaignContext> ContextFromProbe(const mpi::communicator& comm, const std::string& path,
+                                                const Probe& probe) {
   std::string error;
   std::optional<CampaignContext> ctx;
   try {
-    const scene::CampaignDef def = scene::ParseCampaign(campaign_text, path + ":/provenance/campaign_text", scene_text);
+    const scene::CampaignDef def =
+        scene::ParseCampaign(probe.campaign_text, path + ":/provenance/campaign_text", probe.scene_text);
     ctx = PlanCampaign(def);
-    if (ctx->layout.cases != archive.layout().cases || ctx->layout.axis_keys != archive.layout().axis_keys) {
-      error = "archive '" + path + "' does not match its own campaign text (" + std::to_string(archive.layout().cases) +
+    std::string axes;
+    for (const auto& key : ctx->layout.axis_keys) axes += key + "\n";
+    if (ctx->layout.cases != probe.cases || axes != probe.axes) {
+      error = "archive '" + path + "' does not match its own campaign text (" + std::to_string(probe.cases) +
               " cases in the file, " + std::to_string(ctx->layout.cases) + " from the campaign)";
     }
   } catch (const std::exception& e) {
@@ -68,12 +86,22 @@ std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm,
 }  // namespace
 
 bool OpenCampaignArchive(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx) {
-  std::string campaign_text, scene_text, name;
-  archive = OpenExisting(comm, path, lock, campaign_text, scene_text, name);
-  if (!archive) return false;
-  ctx = ContextFromArchive(comm, path, campaign_text, scene_text, *archive);
-  return ctx.has_value();
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx,
+                         const CommandCheck& check, std::vector<std::int64_t>* corrupt_rows) {
+  Probe probe;
+  if (!ProbeExisting(comm, path, corrupt_rows != nullptr, probe)) return false;
+  ctx = ContextFromProbe(comm, path, probe);
+  if (!ctx) return false;
+  if (corrupt_rows) *corrupt_rows = probe.corrupt_rows;
+  // The command's own arguments (rerun's case ids and --where) before the lock:
+  // a refused command leaves no trace.
+  std::string error = check ? check(*ctx) : std::string();
+  if (comm.rank() != 0) error.clear();
+  if (!AgreeOk(comm, error)) return false;
+  if (comm.rank() == 0) lock.AcquireFile(path, path, error);
+  if (!AgreeOk(comm, error)) return false;
+  archive = archive::Archive::Open(path, comm);
+  return true;
 }
 
 void RepairAttempts(archive::Archive& archive) {

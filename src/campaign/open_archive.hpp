@@ -4,8 +4,11 @@
 #pragma once
 
 #include <boost/mpi/communicator.hpp>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "archive_lock.hpp"
 #include "campaign_plan.hpp"
@@ -13,10 +16,18 @@
 
 namespace vibrobed::campaign {
 
+// A command's own check of its arguments against the archive's campaign: "" or
+// the reason to refuse (may also throw WhereError). Runs before the lock.
+using CommandCheck = std::function<std::string(const CampaignContext&)>;
+
 // Collective. False (the reason printed by rank 0) when the archive is missing,
-// foreign, corrupt, locked or does not match its own campaign text.
+// not a regular file, foreign, corrupt, does not match its own campaign text,
+// fails `check`, or is locked. Everything is validated read-only first; the
+// lock (on the file's identity) is taken last, so a refusal changes nothing.
+// With `corrupt_rows`, also the committed rows whose checksum does not match.
 bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx);
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx,
+                         const CommandCheck& check = {}, std::vector<std::int64_t>* corrupt_rows = nullptr);
 
 // Attempts left "running" by a killed job, and "done" attempts whose case never
 // committed, become interrupted: every case then has at most one done attempt.

@@ -39,7 +39,7 @@ def test_archive_md_documents_every_dataset():
 
 def test_open_campaign_archive(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
-        assert a.format == "vibrobed-archive" and a.schema_version == 1
+        assert a.format == "vibrobed-archive" and a.schema_version == 2
         assert a.campaign_name == "toolstest"
         assert a.axes == ["drive.gamma", "tube.dc"]
         assert (a.n_cases, a.grid_points, a.replicas) == (CAMPAIGN_CASES, CAMPAIGN_GRID, 2)
@@ -84,6 +84,9 @@ def test_every_dataset_is_documented_and_shaped(campaign_archive, snapshot_archi
                     "grid_points": a.grid_points}
             for name, (shape, units) in va.SCHEMA.items():
                 if name in va.SNAPSHOT_DATASETS and not snapshots:
+                    assert name not in a.h5
+                    continue
+                if name in va.ADAPTIVE_DATASETS:  # only in adaptive campaigns
                     assert name not in a.h5
                     continue
                 assert name in a.h5, f"{path.name}: {name} missing"

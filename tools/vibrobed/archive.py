@@ -1,4 +1,4 @@
-"""Reader for vibrobed campaign archives (HDF5, schema version 1).
+"""Reader for vibrobed campaign archives (HDF5, schema versions 1 and 2).
 
 The archive layout is defined by src/archive/schema.cpp (datasets) and
 src/archive/archive.cpp (root attributes); docs/ARCHIVE.md describes it for
@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +32,7 @@ except ImportError:  # pragma: no cover
     tomllib = None
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 PENDING, RUNNING, DONE, FAILED = 0, 1, 2, 3
 STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed"}
@@ -140,11 +142,43 @@ SCHEMA = {
     "runs/setup_s": ("runs", "s"),
     "runs/finalise_s": ("runs", "s"),
     "runs/scheduler_busy_s": ("runs", "s"),
+    # Added with schema version 2 (absent from version-1 archives).
+    "cases/delta_z_inefficiency": ("cases", "strobes"),
+    "cases/delta_z_drift_z": ("cases", "1"),
+    "cases/delta_z_halves_diff": ("cases", "length"),
+    "cases/delta_z_transient": ("cases", "periods"),
+    "cases/I_period_sem": ("cases", "grains"),
+    "cases/I_period_inefficiency": ("cases", "periods"),
+    "cases/I_period_drift_z": ("cases", "1"),
+    "cases/I_period_halves_diff": ("cases", "grains"),
+    "cases/I_period_transient": ("cases", "periods"),
+    "cases/stationarity_flags": ("cases", "bits"),
+    "cases/row_checksum": ("cases", "1"),
+    "aggregates/requested": ("grid_points", "1"),
+    "aggregates/failure_fraction": ("grid_points", "1"),
+    "aggregates/nonstationary": ("grid_points", "1"),
+    "aggregates/delta_z_halves_p": ("grid_points", "1"),
+    "aggregates/I_halves_p": ("grid_points", "1"),
+    "aggregates/memory_slope": ("grid_points", "1"),
+    "aggregates/memory_slope_se": ("grid_points", "1"),
+    "aggregates/memory_p": ("grid_points", "1"),
+    "aggregates/flags": ("grid_points", "bits"),
+    "adaptive/requested": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/decision": ("adaptive_rounds,grid_points", "enum"),
+    "adaptive/done": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/failed": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/delta_z_sem": ("adaptive_rounds,grid_points", "length"),
+    "adaptive/I_sem": ("adaptive_rounds,grid_points", "grains"),
 }
 # Added to schema version 1 after its first archives were written (commit
 # ae85584): absent from older version-1 archives, so optional here.
 LATE_DATASETS = ("attempts/write_s", "runs/setup_s", "runs/finalise_s", "runs/scheduler_busy_s")
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
+V2_DATASETS = tuple(list(SCHEMA)[list(SCHEMA).index("cases/delta_z_inefficiency"):])
+ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))  # only in adaptive campaigns
+ROW_CHECKSUM = "cases/row_checksum"
+_FNV_OFFSET = np.uint64(14695981039346656037)
+_FNV_PRIME = np.uint64(1099511628211)
 PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
@@ -153,6 +187,17 @@ AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
 
 class ArchiveError(Exception):
     """The file is missing, not HDF5, not a vibrobed archive, or inconsistent."""
+
+
+class CorruptRowsWarning(UserWarning):
+    """Committed case rows whose data no longer match their row checksum."""
+
+
+def _fnv1a_rows(state: np.ndarray, data: np.ndarray) -> None:
+    """Feeds each row of `data` (uint8, [rows, bytes]) into that row's FNV-1a state, in place."""
+    for j in range(data.shape[1]):
+        np.bitwise_xor(state, data[:, j], out=state)
+        np.multiply(state, _FNV_PRIME, out=state)
 
 
 def _text(value) -> str:
@@ -256,7 +301,7 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 class Archive:
     """An open vibrobed archive (read only). Use as a context manager."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, verify: bool = True):
         import h5py  # Debian python3-h5py
 
         self.path = path
@@ -264,6 +309,8 @@ class Archive:
             raise ArchiveError(f"'{path}': no such file")
         if os.path.isdir(path):
             raise ArchiveError(f"'{path}' is a directory, not an archive")
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO would block the open for ever
+            raise ArchiveError(f"'{path}' is not a regular file (a FIFO, socket or device), not an archive")
         try:
             is_hdf5 = h5py.is_hdf5(path)
         except OSError as e:
@@ -280,6 +327,37 @@ class Archive:
             self.h5.close()
             raise
         self._cache: dict[str, np.ndarray] = {}
+        if verify:
+            bad = self.corrupt_rows()
+            if len(bad):
+                warnings.warn(f"'{path}': {len(bad)} committed case row(s) no longer match their checksum "
+                              f"(case {', '.join(str(c) for c in bad[:20])}{' ...' if len(bad) > 20 else ''}): "
+                              "see 'vibrobed verify', recompute with 'vibrobed rerun --corrupt'",
+                              CorruptRowsWarning, stacklevel=3)
+
+    def corrupt_rows(self) -> list[int]:
+        """Committed (done or failed) cases whose row no longer matches cases/row_checksum
+        (and uncommitted ones that carry a checksum, i.e. whose status was damaged):
+        FNV-1a 64 over the row index (int64) and the row's bytes in each dataset the
+        checksum's attribute 'columns' lists, in that order (docs/ARCHIVE.md)."""
+        if ROW_CHECKSUM not in self.h5:
+            return []
+        ds = self.h5[ROW_CHECKSUM]
+        columns = [c for c in _text(ds.attrs["columns"]).split("\n") if c] if "columns" in ds.attrs else []
+        n = self.n_cases
+        state = np.full(n, _FNV_OFFSET, dtype=np.uint64)
+        _fnv1a_rows(state, np.arange(n, dtype="<i8").view(np.uint8).reshape(n, 8))
+        for name in columns:
+            arr = np.ascontiguousarray(self.h5[name][()])
+            if arr.dtype.kind in "iuf":
+                arr = arr.astype(arr.dtype.newbyteorder("<"), copy=False)
+            _fnv1a_rows(state, np.ascontiguousarray(arr).reshape(n, -1).view(np.uint8).reshape(n, -1))
+        stored = np.asarray(ds[()], dtype=np.uint64)
+        status = self.status
+        committed = (status == DONE) | (status == FAILED)
+        # An uncommitted row carries no checksum (0): one that does had its status damaged.
+        bad = np.where(committed, state != stored, stored != 0)
+        return [int(c) for c in np.nonzero(bad)[0]]
 
     # -- opening ---------------------------------------------------------
     def _validate(self) -> None:
@@ -644,7 +722,9 @@ class Archive:
         return grid_frame(self)
 
 
-def open_archive(path: str) -> Archive:
+def open_archive(path: str, verify: bool = True) -> Archive:
     """Opens a vibrobed archive read-only (raises ArchiveError with a one-line
-    message when it is missing, not HDF5, not an archive or too new)."""
-    return Archive(path)
+    message when it is missing, not HDF5, not an archive or too new). With
+    `verify`, warns (CorruptRowsWarning) about committed case rows whose data no
+    longer match their row checksum."""
+    return Archive(path, verify=verify)

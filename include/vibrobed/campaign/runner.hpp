@@ -33,6 +33,7 @@ struct RerunSelection {
   bool failed = false;
   std::vector<std::int64_t> case_ids;
   std::string where;  // e.g. "gamma==7 && omega==3"
+  bool corrupt = false;  // rerun every committed case whose row checksum no longer matches
 };
 
 int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
