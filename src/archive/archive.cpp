@@ -103,6 +103,7 @@ void Archive::ReadLayoutAttributes() {
   // Added with schema version 2.
   layout_.adaptive_rounds = version >= 2 ? static_cast<int>(count("adaptive_rounds", kIntMax)) : 0;
   layout_.axis_keys = SplitLines(ReadStringAttribute(f, "axes"));
+  (void)ReadStringAttribute(f, "campaign_name");  // checked here: status and every command read it
   if (layout_.max_periods < 1) throw ArchiveError("the layout is inconsistent (max_periods < 1)");
 }
 
@@ -146,6 +147,9 @@ Archive Archive::OpenReadOnly(const std::string& path) {
   a.ReadLayout();
   a.OpenAllDatasets();
   ValidateContents(path, a.layout_, a.h5_->file.get());
+  // The provenance texts each one fixed-length string (ReadString checks it).
+  (void)a.ReadString("provenance/campaign_text");
+  (void)a.ReadString("provenance/scene_text");
   return a;
 }
 

@@ -31,7 +31,11 @@ std::string Archive::ReadString(const std::string& dataset) const {
 }
 
 std::string Archive::RootAttribute(const std::string& name) const {
-  return ReadStringAttribute(h5_->file.get(), name.c_str());
+  try {
+    return ReadStringAttribute(h5_->file.get(), name.c_str());
+  } catch (const ArchiveError& e) {
+    throw ArchiveError("'" + path_ + "' is corrupt: " + e.what());
+  }
 }
 
 std::int64_t Archive::attempt_rows() const { return Rows(h5_->Dataset("attempts/case_id")); }

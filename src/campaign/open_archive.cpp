@@ -3,10 +3,12 @@
 #include <sys/stat.h>
 
 #include <boost/mpi/collectives.hpp>
+#include <cstring>
 #include <filesystem>
 
 #include "collective.hpp"
 #include "execution.hpp"
+#include "vibrobed/campaign/output_path.hpp"
 #include "vibrobed/scene/campaign_file.hpp"
 
 namespace vibrobed::campaign {
@@ -28,7 +30,11 @@ bool ProbeExisting(const mpi::communicator& comm, const std::string& path, bool 
   if (comm.rank() == 0) {
     struct stat st {};
     std::error_code ec;
-    if (::stat(path.c_str(), &st) != 0) {
+    if (path.size() > kMaxArchivePathLength + std::strlen(".partial")) {  // MPI-IO would abort opening it
+      error = "the archive's path is " + std::to_string(path.size()) + " bytes long; the limit is " +
+              std::to_string(kMaxArchivePathLength + std::strlen(".partial")) +
+              " (Open MPI's shared-file locking overflows a buffer beyond it): use a shorter or relative path";
+    } else if (::stat(path.c_str(), &st) != 0) {
       error = fs::exists(path + ".partial", ec)
                   ? "archive '" + path + "' was never completed (its creation was interrupted): run the sweep again"
                   : "archive '" + path + "' does not exist";

@@ -17,14 +17,10 @@ std::string CheckOutputPath(const std::string& path) {
     return "--out: the archive's file name is " + std::to_string(name.size()) + " bytes long; the limit is " +
            std::to_string(kMaxArchiveNameLength) + " (Open MPI names its lock files after it)";
   }
-  std::error_code ec;
-  const fs::path absolute = fs::absolute(p, ec);
-  if (ec || absolute.string().size() > kMaxArchivePathLength) {
-    return "--out: the archive's absolute path is " + std::to_string(absolute.string().size()) +
-           " bytes long; the limit is " + std::to_string(kMaxArchivePathLength);
-  }
-  for (const fs::path& part : absolute) {
-    if (part.string().size() > 255) return "--out: a directory name in the output path is longer than 255 bytes";
+  if (path.size() > kMaxArchivePathLength) {
+    return "--out: the archive's path is " + std::to_string(path.size()) + " bytes long; the limit is " +
+           std::to_string(kMaxArchivePathLength) +
+           " (Open MPI's shared-file locking overflows a buffer beyond it): use a shorter or relative path";
   }
   struct stat st {};
   const std::string partial = path + ".partial";

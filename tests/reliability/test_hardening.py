@@ -93,24 +93,37 @@ def test_too_long_run_out_is_refused_before_the_case(tmp_path):
     assert "settle" not in r.err and not list(tmp_path.glob("r*"))
 
 
-def test_too_long_absolute_path_is_refused(chaos_campaign, tmp_path):
-    deep = tmp_path
-    while len(str(deep)) < 4000:
-        deep = deep / ("d" * 200)
-    deep.mkdir(parents=True)
-    r = rh.vibrobed("sweep", chaos_campaign, "--out", deep / "x.h5", cwd=tmp_path)
-    assert not crashed(r) and r.code == rh.EXIT_BAD_INPUT, r
-    one_line(r, "absolute path", "limit is 4000")
-    assert list(deep.iterdir()) == []
+def padded(name, length):
+    """A relative path to `name` of exactly `length` bytes ("././...name")."""
+    pad = length - len(name)
+    assert pad >= 0 and pad % 2 == 0, (name, length)
+    return "./" * (pad // 2) + name
 
 
-def test_archive_name_at_the_limit_works(tmp_path):
-    """200 bytes is within the limit: the sweep (two ranks, through MPI-IO) completes."""
-    campaign = rh.write_grid_campaign(tmp_path, "longname", replicas=1)
-    out = tmp_path / ("m" * 197 + ".h5")
+@pytest.mark.parametrize("length", [232, 240, 300, 4000])
+def test_too_long_path_is_refused_before_any_work(length, chaos_campaign, tmp_path):
+    out = padded("x.h5", length)
+    for args in (["sweep", chaos_campaign], ["run", rh.SCENE, *SHORT]):
+        r = rh.vibrobed(*args, "--out", out, cwd=tmp_path)
+        assert not crashed(r) and r.code == rh.EXIT_BAD_INPUT, r
+        one_line(r, f"{length} bytes", "limit is 230")
+        assert listing(tmp_path) == [] and "settle" not in r.err, r
+
+
+def test_paths_at_the_limits_work(copy_of, tmp_path):
+    """230 bytes for a new archive (sweep on two ranks, through MPI-IO), 238 for an existing one."""
+    campaign = rh.write_grid_campaign(tmp_path, "longpath", replicas=1)
+    out = padded("m" * 195 + ".h5", 230)
     r = rh.vibrobed("sweep", campaign, "--out", out, cwd=tmp_path, ranks=2)
     assert r.code == rh.EXIT_DONE, r
-    assert out.exists() and not Path(f"{out}.partial").exists()
+    assert (tmp_path / out).exists() and not list(tmp_path.glob("*.partial"))
+    archive = copy_of("c.h5")
+    r = rh.vibrobed("rerun", padded("c.h5", 238), "--case", "0", cwd=tmp_path, ranks=2)
+    assert r.code == rh.EXIT_DONE, r
+    r = rh.vibrobed("resume", padded("c.h5", 240), cwd=tmp_path, ranks=2)
+    assert r.code == rh.EXIT_BAD_INPUT, r
+    one_line(r, "240 bytes", "limit is 238")
+    assert archive.exists()
 
 
 # ---------------------------------------------------------------- class 4: special files
@@ -183,8 +196,8 @@ def test_links_to_an_archive_in_use_are_refused(copy_of, tmp_path):
         gate.touch()
     r = holder.wait()
     assert r.code == rh.EXIT_DONE, r
-    runs = rh.runs_table(archive)
-    assert len(runs) == 2, runs  # the reference sweep and the one rerun: no refused command added a row
+    kinds = rh.runs_table(archive)[0]
+    assert kinds == ["sweep", "rerun"], kinds  # the reference sweep and the one rerun: no refused command added a row
     assert not list(tmp_path.glob("*.lock")) and not list(other_dir.glob("*.lock"))
 
 
@@ -250,8 +263,8 @@ def test_refused_command_creates_no_lock_and_keeps_the_mtime(name, ranks, copy_o
 
 
 @pytest.mark.parametrize("extra", [
-    ["--set", "scene.name=quote \" and back\\slash", "--set", "run.integrator=velocity_verlet"],
-    ["--set", "scene.name=2024", "--set", 'run.integrator="velocity_verlet"'],
+    ["--set", "scene.name=quote \" and back\\slash", "--set", "run.integrator=gear"],
+    ["--set", "scene.name=2024", "--set", 'run.integrator="verlet"'],
     ["--set", "scene.name=tab\there"],
 ])
 def test_run_out_archive_replays_with_its_seed(extra, tmp_path):

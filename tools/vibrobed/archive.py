@@ -347,8 +347,16 @@ class Archive:
         n = self.n_cases
         state = np.full(n, _FNV_OFFSET, dtype=np.uint64)
         _fnv1a_rows(state, np.arange(n, dtype="<i8").view(np.uint8).reshape(n, 8))
+        import h5py
+
         for name in columns:
-            arr = np.ascontiguousarray(self.h5[name][()])
+            col = self.h5[name]
+            # The file's bytes as stored: read with the file's own type (h5py's
+            # default conversion of fixed-length strings would zero the bytes
+            # after the first NUL, hiding damage there).
+            arr = np.empty(col.shape, dtype=col.dtype)
+            if arr.size:
+                col.id.read(h5py.h5s.ALL, h5py.h5s.ALL, arr, mtype=col.id.get_type())
             if arr.dtype.kind in "iuf":
                 arr = arr.astype(arr.dtype.newbyteorder("<"), copy=False)
             _fnv1a_rows(state, np.ascontiguousarray(arr).reshape(n, -1).view(np.uint8).reshape(n, -1))

@@ -6,19 +6,20 @@
 
 namespace vibrobed::campaign {
 
-// Longest file name of an archive. HDF5 opens ARCHIVE.partial through MPI-IO,
-// and Open MPI's shared-file-pointer components name their own files after it:
-// sharedfp/lockedfile "NAME-JOBID-PID.lock" next to it, sharedfp/sm
-// "NAME_cid-CID-PID.sm" in the session directory (up to 29 more bytes). Beyond
-// NAME_MAX (255) that open fails and Open MPI aborts the job inside H5Fcreate,
-// so the name is limited to 255 - 29 - strlen(".partial") - margin.
+// Longest path of an archive, as given (HDF5 hands it to MPI-IO as it is).
+// Open MPI 4.1's sharedfp/lockedfile component, queried inside MPI_File_open
+// (so inside H5Fcreate and H5Fopen), writes "PATH.locktest.RANK" into a
+// 256-byte buffer with sprintf: a longer path aborts every rank with "buffer
+// overflow detected". For ARCHIVE.partial and ranks below 10^7 that leaves
+// 256 - 1 - strlen(".locktest.") - 7 - strlen(".partial") = 230 bytes.
+inline constexpr std::size_t kMaxArchivePathLength = 230;
+// Longest file name of an archive: NAME_MAX (255) less ".partial" and the
+// suffixes Open MPI's components add to it ("-JOBID-PID.lock", "_cid-C-P.sm").
 inline constexpr std::size_t kMaxArchiveNameLength = 200;
-// Longest absolute path of an archive (PATH_MAX 4096 less room for the same suffixes).
-inline constexpr std::size_t kMaxArchivePathLength = 4000;
 
 // "" when `path` may be used as an output archive, else one line: empty path,
-// a name or absolute path above the limits, a directory component longer than
-// NAME_MAX, a leftover PATH.partial that is not a regular file.
+// a name or path above the limits, a leftover PATH.partial that is not a
+// regular file.
 std::string CheckOutputPath(const std::string& path);
 
 }  // namespace vibrobed::campaign
