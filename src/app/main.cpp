@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   if (verify_cmd->parsed()) return app::VerifyArchive(archive_path);
 
   if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt && !*corrupt_opt) {
-    std::fprintf(stderr, "vibrobed: rerun needs --failed, --corrupt, --case ID... or --where EXPR\n");
+    std::fprintf(stderr, "vibrobed: rerun needs --failed, --case ID..., --where EXPR or --corrupt\n");
     return campaign::kExitBadInput;
   }
   // The runner reads an empty expression as "no --where"; given explicitly, it is an error.

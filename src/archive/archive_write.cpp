@@ -127,13 +127,17 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
       row(name, block);
     }
   }
-  // Last, just before WriteStatus commits the row: the checksum of what it holds.
-  WriteRowChecksum(case_id, RowCommit{r.status, r.reason});
+  // The row checksum is written by WriteStatus, just before the status commits the row.
 }
 
 void Archive::WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason) {
-  // Only a committed (done or failed) row keeps the checksum WriteResult wrote.
-  if (status != CaseStatus::kDone && status != CaseStatus::kFailed) ClearRowChecksum(case_id);
+  // A committed (done or failed) row gets the checksum of its contents with this
+  // status and reason, written just before them; any other row has none.
+  if (status == CaseStatus::kDone || status == CaseStatus::kFailed) {
+    WriteRowChecksum(case_id, RowCommit{status, reason});
+  } else {
+    ClearRowChecksum(case_id);
+  }
   const std::string text = FixedString(reason, kReasonLength);
   H5Handle type = StringType(kReasonLength);
   WriteRowSlab(h5_->Dataset("cases/reason"), type.get(), h5_->dxpl.get(), case_id, text.data(), 1, "reason");

@@ -344,6 +344,8 @@ class Archive:
             return []
         ds = self.h5[ROW_CHECKSUM]
         columns = [c for c in _text(ds.attrs["columns"]).split("\n") if c] if "columns" in ds.attrs else []
+        if any(name not in self.h5 for name in columns):
+            return []  # a column is missing (MissingColumnsWarning says which): the rows cannot be checked
         n = self.n_cases
         state = np.full(n, _FNV_OFFSET, dtype=np.uint64)
         _fnv1a_rows(state, np.arange(n, dtype="<i8").view(np.uint8).reshape(n, 8))

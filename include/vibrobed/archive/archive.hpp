@@ -167,7 +167,8 @@ class Archive {
 
   // Independent raw writes (any rank).
   void WriteRunning(std::int64_t case_id, int rank, const std::string& host, double start_time);
-  // All result rows but the status; WriteStatus afterwards commits the case.
+  // All result rows but the status; WriteStatus afterwards commits the case
+  // (and, for done or failed, writes the row's checksum just before).
   void WriteResult(std::int64_t case_id, const CaseResult& result, int rank, const std::string& host, double start_time,
                    double end_time);
   void WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason);
