@@ -85,14 +85,14 @@ if [[ -x $BIN ]]; then pass "vibrobed binary $BIN"; else fail "vibrobed binary '
 BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
 if "$PY" -c 'import h5py' 2>/dev/null; then pass "$PY has h5py"; else fail "$PY cannot import h5py"; exit 1; fi
 
-# The quick campaign (campaigns/quick.toml: its axes, replicas and seed), shortened.
+# The quick campaign (campaigns/quick.toml: its axes and seed), shortened to 2 replicas and 12 periods.
 sed -e 's|^scene = "scenes/|scene = "'"$ROOT"'/campaigns/scenes/|' -e 's|^name = "quick"|name = "quick-multinode"|' \
-    -e '/^output = /d' -e 's|^"run.periods" = .*|"run.periods" = 12.0|' -e 's|^"run.transient_periods" = .*|"run.transient_periods" = 2|' \
+    -e '/^output = /d' -e 's|^replicas = .*|replicas = 2|' -e 's|^"run.periods" = .*|"run.periods" = 12.0|' -e 's|^"run.transient_periods" = .*|"run.transient_periods" = 2|' \
     "$ROOT/campaigns/quick.toml" >"$OUT/quick.toml"
 printf '%s\n' '"init.drag_time" = 10.0' '"init.free_settle_time" = 5.0' >"$OUT/set-extra"
 sed -i '/^"run.transient_periods"/r '"$OUT/set-extra" "$OUT/quick.toml"
 CASES=16
-if grep -q '^"run.periods" = 12.0' "$OUT/quick.toml" && grep -q '^"init.drag_time" = 10.0' "$OUT/quick.toml" &&
+if grep -q '^"run.periods" = 12.0' "$OUT/quick.toml" && grep -q '^"init.drag_time" = 10.0' "$OUT/quick.toml" && grep -q '^replicas = 2$' "$OUT/quick.toml" &&
     grep -q "^scene = \"$ROOT/campaigns/scenes/" "$OUT/quick.toml"; then
     pass "test campaign: campaigns/quick.toml with 12 periods and a shorter preparation ($CASES cases)"
 else
