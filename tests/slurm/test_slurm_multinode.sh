@@ -89,7 +89,7 @@ if "$PY" -c 'import h5py' 2>/dev/null; then pass "$PY has h5py"; else fail "$PY 
 sed -e 's|^scene = "scenes/|scene = "'"$ROOT"'/campaigns/scenes/|' -e 's|^name = "quick"|name = "quick-multinode"|' \
     -e '/^output = /d' -e 's|^replicas = .*|replicas = 2|' -e 's|^"run.periods" = .*|"run.periods" = 12.0|' -e 's|^"run.transient_periods" = .*|"run.transient_periods" = 2|' \
     "$ROOT/campaigns/quick.toml" >"$OUT/quick.toml"
-printf '%s\n' '"init.drag_time" = 10.0' '"init.free_settle_time" = 5.0' >"$OUT/set-extra"
+printf '%s\n' '"init.drag_time" = 10.0' '"init.free_settle_time" = 5.0' '"init.preshake_periods" = 0' >"$OUT/set-extra"
 sed -i '/^"run.transient_periods"/r '"$OUT/set-extra" "$OUT/quick.toml"
 CASES=16
 if grep -q '^"run.periods" = 12.0' "$OUT/quick.toml" && grep -q '^"init.drag_time" = 10.0' "$OUT/quick.toml" && grep -q '^replicas = 2$' "$OUT/quick.toml" &&
