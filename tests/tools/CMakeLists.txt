@@ -16,3 +16,11 @@ add_test(NAME report_browser
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(archive_tools python_package report_browser PROPERTIES LABELS "tools" TIMEOUT 900 PROCESSORS 2
   ENVIRONMENT "VIBROBED=$<TARGET_FILE:vibrobed>;MPLBACKEND=Agg;${VIBROBED_MPI_TEST_ENV}")
+
+# The README's figures are drawn from the current code: a fresh quick campaign
+# reproduces the numbers they show, bit for bit (tests/tools/check_readme_figures.sh).
+add_test(NAME readme_figures_current
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_figures.sh $<TARGET_FILE:vibrobed> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/readme-figures)
+set_tests_properties(readme_figures_current PROPERTIES LABELS "tools" TIMEOUT 900 PROCESSORS 2
+  ENVIRONMENT "MPLBACKEND=Agg;${VIBROBED_MPI_TEST_ENV}")
