@@ -57,7 +57,7 @@ def test_run_json_echoes_the_parameters(one_case):
     params = json.loads(r.out)["params"]
     # Every --set as given, and the physics values the case ran with.
     assert params["set"] == {"run.periods": "3", "run.transient_periods": "1", "init.drag_time": "5",
-                             "init.free_settle_time": "2", "run.seed": "42"}
+                             "init.free_settle_time": "2", "init.preshake_periods": "0", "run.seed": "42"}
     assert params["run"]["periods"] == 3 and params["run"]["transient_periods"] == 1 and params["run"]["seed"] == 42
     assert params["drive"]["gamma"] == 5 and params["drive"]["omega"] == 3  # the scene's own
     assert params["tube"]["enabled"] and params["tube"]["dc"] == 30 and params["grains"]["count"] == 200

@@ -12,12 +12,10 @@ Prints one line; exit 1 when the check fails.
 """
 
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
-import h5py  # noqa: E402
-import numpy as np  # noqa: E402
-import vibrobed_testlib as lib  # noqa: E402
+import h5py
+import numpy as np
+import vibrobed_testlib as lib  # tests/common, on PYTHONPATH (test_slurm_multinode.sh)
 
 
 def compare(path, reference):

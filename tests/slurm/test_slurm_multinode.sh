@@ -71,7 +71,7 @@ finish_hook() {
     touch "$OUT/gate-create" "$OUT/gate-final" 2>/dev/null
 }
 
-check_archive() { VIBROBED=$BIN "$PY" "$ROOT/tests/slurm/archive_check.py" "$@"; }
+check_archive() { PYTHONPATH="$ROOT/tests/common${PYTHONPATH:+:$PYTHONPATH}" VIBROBED=$BIN "$PY" "$ROOT/tests/slurm/archive_check.py" "$@"; }
 status_field() {   # status_field ARCHIVE KEY: a field of `vibrobed status --json` (nothing if unreadable)
     "$BIN" status "$1" --json 2>/dev/null |
         "$PY" -c 'import json, sys; v = json.load(sys.stdin)[sys.argv[1]]; print(str(v).lower() if isinstance(v, bool) else v)' "$2" 2>/dev/null || true
