@@ -14,20 +14,32 @@
 namespace vibrobed::campaign {
 namespace mpi = boost::mpi;
 
+namespace {
+
+// Rank 0: every reserved row below its grid point's requested replicas becomes
+// pending; returns those rows.
+std::vector<std::int64_t> MarkRequested(const CampaignContext& ctx, archive::Archive& archive,
+                                        const std::vector<int>& status, const std::vector<int>& requested) {
+  std::vector<std::int64_t> rows;
+  for (std::size_t c = 0; c < status.size(); ++c) {
+    const archive::CasePlan& plan = ctx.plans[c];
+    if (status[c] == static_cast<int>(CaseStatus::kReserved) &&
+        plan.replica < requested[static_cast<std::size_t>(plan.grid_index)]) {
+      archive.WriteStatus(static_cast<std::int64_t>(c), CaseStatus::kPending, "requested by an adaptive round");
+      rows.push_back(static_cast<std::int64_t>(c));
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
 void RequestDecidedReplicas(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive) {
   if (!ctx.def.adaptive.enabled) return;
   if (comm.rank() == 0) {
     OrAbort(comm, [&] {
-      const std::vector<int> requested =
-          RequestedReplicas(ctx.def.adaptive, archive.ReadAdaptive(), archive.layout().grid_points);
-      const std::vector<int> status = archive.ReadStatus();
-      for (std::size_t c = 0; c < status.size(); ++c) {
-        const archive::CasePlan& plan = ctx.plans[c];
-        if (status[c] == static_cast<int>(CaseStatus::kReserved) &&
-            plan.replica < requested[static_cast<std::size_t>(plan.grid_index)]) {
-          archive.WriteStatus(static_cast<std::int64_t>(c), CaseStatus::kPending, "requested by an adaptive round");
-        }
-      }
+      MarkRequested(ctx, archive, archive.ReadStatus(),
+                    RequestedReplicas(ctx.def.adaptive, archive.ReadAdaptive(), archive.layout().grid_points));
     });
   }
   archive.Flush();
@@ -46,7 +58,6 @@ std::vector<std::int64_t> DecideNextRound(const CampaignContext& ctx, archive::A
       archive::ComputeAggregates(summary, archive.layout().grid_points);
   const std::vector<archive::AdaptiveDecision> decisions = DecideRound(ctx.def.adaptive, aggregates);
   archive.WriteAdaptiveRound(round, decisions);
-  std::vector<std::int64_t> requested;
   int more = 0, met = 0, at_max = 0, failed = 0;
   for (const auto& d : decisions) {
     more += d.decision == static_cast<int>(archive::AdaptiveOutcome::kMore);
@@ -54,14 +65,9 @@ std::vector<std::int64_t> DecideNextRound(const CampaignContext& ctx, archive::A
     at_max += d.decision == static_cast<int>(archive::AdaptiveOutcome::kMaxReplicas);
     failed += d.decision == static_cast<int>(archive::AdaptiveOutcome::kFailureLimit);
   }
-  for (std::size_t c = 0; c < summary.status.size(); ++c) {
-    const archive::CasePlan& plan = ctx.plans[c];
-    if (summary.status[c] == static_cast<int>(CaseStatus::kReserved) &&
-        plan.replica < decisions[static_cast<std::size_t>(plan.grid_index)].requested) {
-      archive.WriteStatus(static_cast<std::int64_t>(c), CaseStatus::kPending, "requested by an adaptive round");
-      requested.push_back(static_cast<std::int64_t>(c));
-    }
-  }
+  std::vector<int> per_point;
+  for (const auto& d : decisions) per_point.push_back(d.requested);
+  const std::vector<std::int64_t> requested = MarkRequested(ctx, archive, summary.status, per_point);
   std::fprintf(stderr,
                "vibrobed: adaptive round %d: %d grid point(s) at their sem target, %d get more replicas (%zu cases), "
                "%d stopped at max_replicas %d above the target, %d at the failure limit\n",

@@ -128,16 +128,7 @@ int Extend(const mpi::communicator& comm, const std::string& path, const std::st
     comm.barrier();
   });
   archive::Archive archive = archive::Archive::Open(path, comm);
-  const std::vector<int> status = archive.ReadStatus();
-  std::vector<std::int64_t> todo;
-  for (std::size_t c = 0; c < status.size(); ++c) {
-    if (status[c] == static_cast<int>(CaseStatus::kPending) || status[c] == static_cast<int>(CaseStatus::kRunning)) {
-      todo.push_back(static_cast<std::int64_t>(c));
-    }
-  }
-  comm.barrier();
-  if (comm.rank() == 0) OrAbort(comm, [&] { RepairAttempts(archive); });
-  comm.barrier();
+  const std::vector<std::int64_t> todo = UnfinishedCasesRepaired(comm, archive);
   if (comm.rank() == 0) {
     std::fprintf(stderr, "vibrobed: extend: '%s' grows from %lld to %lld cases (%lld grid points)\n", path.c_str(),
                  static_cast<long long>(a.cases), static_cast<long long>(ctx.layout.cases),

@@ -117,4 +117,18 @@ void RepairAttempts(archive::Archive& archive) {
   }
 }
 
+std::vector<std::int64_t> UnfinishedCasesRepaired(const mpi::communicator& comm, archive::Archive& archive) {
+  const std::vector<int> status = archive.ReadStatus();
+  std::vector<std::int64_t> todo;
+  for (std::size_t c = 0; c < status.size(); ++c) {
+    if (status[c] == static_cast<int>(CaseStatus::kPending) || status[c] == static_cast<int>(CaseStatus::kRunning)) {
+      todo.push_back(static_cast<std::int64_t>(c));
+    }
+  }
+  comm.barrier();
+  if (comm.rank() == 0) OrAbort(comm, [&] { RepairAttempts(archive); });
+  comm.barrier();
+  return todo;
+}
+
 }  // namespace vibrobed::campaign

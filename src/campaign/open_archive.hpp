@@ -6,6 +6,7 @@
 #include <boost/mpi/communicator.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "archive_lock.hpp"
 #include "campaign_plan.hpp"
@@ -20,6 +21,10 @@ bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string
 
 // The case rows of an archive, for planning its campaign in the same order.
 ExistingRows ReadExistingRows(const archive::Archive& archive);
+
+// Collective: the pending and running cases (resume and extend run them), after
+// rank 0 has repaired the attempts a killed job left (RepairAttempts).
+std::vector<std::int64_t> UnfinishedCasesRepaired(const boost::mpi::communicator& comm, archive::Archive& archive);
 
 // Attempts left "running" by a killed job, and "done" attempts whose case never
 // committed, become interrupted: every case then has at most one done attempt.

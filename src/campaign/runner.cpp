@@ -106,16 +106,7 @@ int Resume(const mpi::communicator& comm, const std::string& archive_path, const
     std::optional<CampaignContext> ctx;
     if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
     RequestDecidedReplicas(comm, *ctx, *archive);
-    const std::vector<int> status = archive->ReadStatus();
-    std::vector<std::int64_t> todo;
-    for (std::size_t c = 0; c < status.size(); ++c) {
-      if (status[c] == static_cast<int>(CaseStatus::kPending) || status[c] == static_cast<int>(CaseStatus::kRunning)) {
-        todo.push_back(static_cast<std::int64_t>(c));
-      }
-    }
-    comm.barrier();
-    if (comm.rank() == 0) OrAbort(comm, [&] { RepairAttempts(*archive); });
-    comm.barrier();
+    const std::vector<std::int64_t> todo = UnfinishedCasesRepaired(comm, *archive);
     const int code = Execute(comm, *ctx, *archive, todo, "resume", options, invoked);
     return ContinueAdaptive(comm, *ctx, archive_path, options, code);
   });
