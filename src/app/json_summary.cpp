@@ -7,15 +7,13 @@
 #include "vibrobed/core/state_hash.hpp"
 
 namespace vibrobed::app {
-namespace {
 
-// NaN and infinities have no JSON spelling: null.
-nlohmann::ordered_json Number(double value) {
+nlohmann::ordered_json JsonNumber(double value) {
   if (!std::isfinite(value)) return nullptr;
   return value;
 }
 
-nlohmann::ordered_json FlagNames(std::uint32_t flags) {
+nlohmann::ordered_json StationarityFlagNames(std::uint32_t flags) {
   nlohmann::ordered_json names = nlohmann::ordered_json::array();
   if (flags & kDrift) names.push_back("drift");
   if (flags & kLateTransient) names.push_back("late_transient");
@@ -23,13 +21,9 @@ nlohmann::ordered_json FlagNames(std::uint32_t flags) {
   return names;
 }
 
+namespace {
+constexpr auto Number = JsonNumber;
 }  // namespace
-
-std::string JsonNumber(double value) { return Number(value).dump(); }
-
-std::string JsonString(const std::string& text) {
-  return nlohmann::ordered_json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
 
 std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const std::vector<std::string>& overrides) {
   using J = nlohmann::ordered_json;
@@ -100,8 +94,8 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
   j["I_period_drift_z"] = Number(r.I_period_drift_z);
   j["I_period_transient"] = r.I_period_transient;
   j["window_periods"] = r.window_periods;
-  j["stationarity"] = {{"delta_z", FlagNames(r.stationarity_flags & 0xffu)},
-                       {"I_period", FlagNames(r.stationarity_flags >> kIFlagShift)},
+  j["stationarity"] = {{"delta_z", StationarityFlagNames(r.stationarity_flags & 0xffu)},
+                       {"I_period", StationarityFlagNames(r.stationarity_flags >> kIFlagShift)},
                        {"stationary", r.stationarity_flags == 0}};
   j["monitors"] = {{"max_overlap", overlap},
                    {"max_spring_strain", Number(m.max_spring_strain)},

@@ -1,6 +1,8 @@
 // One-line JSON summaries of a case (vibrobed run --json).
 #pragma once
 
+#include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -13,8 +15,9 @@ namespace vibrobed::app {
 std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& result,
                             const std::vector<std::string>& overrides = {});
 
-// A JSON number, or null for NaN and infinities.
-std::string JsonNumber(double value);
-std::string JsonString(const std::string& text);
+// A JSON number, or null for NaN and infinities (JSON has no spelling for them).
+nlohmann::ordered_json JsonNumber(double value);
+// Names of the set StationarityFlag bits ("drift", "late_transient", "few_samples").
+nlohmann::ordered_json StationarityFlagNames(std::uint32_t flags);
 
 }  // namespace vibrobed::app

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "json_summary.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
@@ -18,10 +19,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json Number(double value) {
-  if (!std::isfinite(value)) return nullptr;
-  return value;
-}
+constexpr auto Number = JsonNumber;
 
 // One letter per aggregate flag bit (AggregateFlag), for the table.
 constexpr char kFlagLetters[] = {'F', 'D', 'M', 'T', 'R', 'X'};
@@ -62,13 +60,6 @@ const char* DecisionName(int decision) {
   }
 }
 
-Json StationarityNames(int bits) {
-  Json names = Json::array();
-  if (bits & kDrift) names.push_back("drift");
-  if (bits & kLateTransient) names.push_back("late_transient");
-  if (bits & kFewSamples) names.push_back("few_samples");
-  return names;
-}
 
 std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values) {
   std::string label;
@@ -191,8 +182,8 @@ int PrintStatus(const std::string& path, bool json) {
         nonstationary.push_back({{"case", c},
                                  {"grid_index", s.grid_index[c]},
                                  {"replica", s.replica[c]},
-                                 {"delta_z", StationarityNames(s.stationarity_flags[c] & 0xff)},
-                                 {"I_period", StationarityNames(s.stationarity_flags[c] >> kIFlagShift)}});
+                                 {"delta_z", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) & 0xffu)},
+                                 {"I_period", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) >> kIFlagShift)}});
       }
       j["nonstationary_cases"] = nonstationary;
       j["modified_cases"] = modified_cases;
