@@ -16,10 +16,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 python=${1:-/usr/bin/python3}
 
-installed_dir() {  # the installed package directory, looked up away from the source tree
-  (cd / && env -u PYTHONPATH "$python" -c \
-    'import importlib.util as u; s = u.find_spec("vibrobed"); print(s.submodule_search_locations[0] if s else "")' \
-    2>/dev/null) || true
+# The installed package directory, looked up away from the source tree, and only
+# when it is this interpreter's own install: a venv made with
+# --system-site-packages also sees the system's copy, which must not count.
+installed_dir() {
+  (cd / && env -u PYTHONPATH "$python" -c '
+import importlib.util as u, os, site, sys, sysconfig
+s = u.find_spec("vibrobed")
+d = s.submodule_search_locations[0] if s else ""
+own = {sysconfig.get_path("purelib"), sysconfig.get_path("platlib")}
+if sys.prefix == sys.base_prefix:
+    own.add(site.getusersitepackages())
+    own.update(site.getsitepackages())
+print(d if d and os.path.realpath(os.path.dirname(d)) in {os.path.realpath(p) for p in own} else "")
+' 2>/dev/null) || true
 }
 dir=$(installed_dir)
 if [[ -n $dir && $(realpath "$dir") != $(realpath tools/vibrobed) ]] &&
