@@ -18,10 +18,16 @@ double ThreadCpuSeconds() {
 
 std::string FormatDuration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
-  char text[32];
+  char text[48];
   const long total = std::lround(s);
-  std::snprintf(text, sizeof text, "%ldh%02ldm%02lds", total / 3600, (total / 60) % 60, total % 60);
-  return total >= 3600 ? text : text + 3;
+  if (total < 60) {
+    std::snprintf(text, sizeof text, "%lds", total);
+  } else if (total < 3600) {
+    std::snprintf(text, sizeof text, "%ldm%02lds", total / 60, total % 60);
+  } else {
+    std::snprintf(text, sizeof text, "%ldh%02ldm%02lds", total / 3600, (total / 60) % 60, total % 60);
+  }
+  return text;
 }
 
 double EstimateEta(const EtaInput& in) {

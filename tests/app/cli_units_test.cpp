@@ -52,6 +52,17 @@ TEST(EtaEstimate, NeverLessThanTheLongestRunningCaseNeeds) {
   EXPECT_DOUBLE_EQ(EstimateEta(in), 0.0);
 }
 
+// Minutes above 9 once lost their first digit ("10m21s" printed as "0m21s").
+TEST(DurationText, SecondsMinutesAndHoursKeepEveryDigit) {
+  EXPECT_EQ(FormatDuration(42.4), "42s");
+  EXPECT_EQ(FormatDuration(187), "3m07s");
+  EXPECT_EQ(FormatDuration(621), "10m21s");
+  EXPECT_EQ(FormatDuration(2020), "33m40s");
+  EXPECT_EQ(FormatDuration(3723), "1h02m03s");
+  EXPECT_EQ(FormatDuration(-1), "?");
+  EXPECT_EQ(FormatDuration(NAN), "?");
+}
+
 TEST(WhereVocabulary, ShortNameSharedByAnAxisAndABuiltinIsRefusedWithCandidates) {
   const WhereVocabulary v = CampaignWhereVocabulary({"grains.count", "contact.gamma"});
   try {
