@@ -1,0 +1,80 @@
+"""The paper-results study (vibrobed.studies.paper_results): the weighted slope
+against its closed form, the verdict rules on synthetic grids whose answer is
+known, and the shipped docs/RESULTS.md against the numbers it was written from."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from vibrobed.studies import paper_results as pr
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_weighted_slope_equal_weights_is_least_squares():
+    x, y = [18.0, 24.0, 30.0], [1.0, 2.0, 4.0]
+    slope, se = pr.weighted_slope(x, y, [0.5, 0.5, 0.5])
+    assert math.isclose(slope, np.polyfit(x, y, 1)[0], rel_tol=1e-12)
+    # se of an inverse-variance slope: 1 / sqrt(sum (x - mean)^2 / sem^2) = 0.5 / sqrt(72)
+    assert math.isclose(se, 0.5 / math.sqrt(72.0), rel_tol=1e-12)
+
+
+def test_weighted_slope_needs_two_points_with_errors():
+    assert all(math.isnan(v) for v in pr.weighted_slope([1.0], [2.0], [0.1]))
+    assert all(math.isnan(v) for v in pr.weighted_slope([1.0, 2.0], [2.0, 3.0], [0.1, float("nan")]))
+
+
+def grid(delta_z, sem=0.3, flags=0):
+    """3 x 3 x 3 tube points with Δz = delta_z(gamma, omega, dc)."""
+    return [{"gamma": g, "omega": w, "dc": d, "tube": True, "delta_z_mean": delta_z(g, w, d), "delta_z_sem": sem,
+             "I_mean": None, "I_sem": None, "flags": flags(g, w, d) if callable(flags) else flags}
+            for g in (5.0, 6.0, 7.0) for w in (3.0, 4.0, 5.0) for d in (18.0, 24.0, 30.0)]
+
+
+def test_a_clear_trend_is_supported_and_its_opposite_contradicted():
+    pts = grid(lambda g, w, d: 0.5 * (d - 24.0))
+    assert pr.trend(pts, "delta_z", "dc", ("gamma", "omega"), +1)["verdict"] == "supported"
+    assert pr.trend(pts, "delta_z", "dc", ("gamma", "omega"), -1)["verdict"] == "contradicted"
+
+
+def test_noise_without_a_trend_is_inconclusive():
+    rng = np.random.default_rng(3)
+    noise = {(g, w, d): rng.normal(0, 0.3) for g in (5.0, 6.0, 7.0) for w in (3.0, 4.0, 5.0)
+             for d in (18.0, 24.0, 30.0)}
+    t = pr.trend(grid(lambda g, w, d: noise[(g, w, d)]), "delta_z", "dc", ("gamma", "omega"), +1)
+    assert t["verdict"] == "inconclusive", t
+
+
+def test_slices_that_disagree_are_mixed():
+    t = pr.trend(grid(lambda g, w, d: (d - 24.0) * (1.0 if g < 7 else -3.0)), "delta_z", "dc",
+                 ("gamma", "omega"), +1)
+    assert t["verdict"] == "mixed" and t["agree"] == 6 and t["oppose"] == 3
+
+
+def test_flagged_points_are_left_out_and_counted():
+    # Only the drifting points carry the trend: without them nothing is left to see.
+    t = pr.trend(grid(lambda g, w, d: 0.0 if d != 30.0 else 5.0, flags=lambda g, w, d: 2 if d == 30.0 else 0),
+                 "delta_z", "dc", ("gamma", "omega"), +1)
+    assert t["excluded"] == 9 and t["verdict"] == "inconclusive"
+
+
+def test_tube_effect_subtracts_the_control_at_the_same_place():
+    pts = [{"gamma": 5.0, "omega": 3.0, "dc": 30.0, "tube": True, "delta_z_mean": 2.0, "delta_z_sem": 0.3,
+            "flags": 0},
+           {"gamma": 5.0, "omega": 3.0, "dc": 30.0, "tube": False, "delta_z_mean": 0.5, "delta_z_sem": 0.4,
+            "flags": 4}]
+    (e,) = pr.tube_effect(pts)
+    assert e["delta_z_mean"] == 1.5 and math.isclose(e["delta_z_sem"], 0.5) and e["flags"] == 4
+
+
+def test_shipped_results_match_their_numbers_and_the_current_physics():
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT / "tools"))
+    p = subprocess.run([sys.executable, "-m", "vibrobed.studies.paper_results", "--docs", str(ROOT / "docs"),
+                        "--check"], capture_output=True, text=True, env=env, timeout=120)
+    assert p.returncode == 0, p.stderr

@@ -1,0 +1,417 @@
+"""The paper campaign's answer: docs/RESULTS.md and its figures, from an archive.
+
+campaigns/maeno1995.toml runs the paper's 3 x 3 x 3 grid (Γ, ω, D_c), each
+point with the tube and as its no-tube control, with adaptive replicas. This
+module reduces its archive to the numbers a reader needs (one JSON file,
+docs/figures/paper_results.json), then writes docs/RESULTS.md and the figures
+from those numbers alone:
+
+    python3 -m vibrobed.studies.paper_results ARCHIVE --docs docs     # summarise, draw, write
+    python3 -m vibrobed.studies.paper_results --docs docs --check     # RESULTS.md matches the JSON?
+
+The JSON records the fingerprint of docs/figures/quick_aggregates.json (the
+quick campaign's numbers, which the test readme_figures_current keeps equal to
+a fresh run of the current code). When the physics changes, that file must be
+redrawn, its fingerprint changes, and --check reports RESULTS.md as stale until
+the paper campaign is run again.
+
+Trend verdicts (docs/STATISTICS.md §5): each of the paper's claims is tested per
+slice (e.g. Δz against D_c at each (Γ, ω)) by an inverse-variance weighted
+slope with its standard error, and over all slices by their combined slope.
+Grid points flagged for failures, drift or preparation memory are left out
+and counted. A claim is "supported" when the combined slope has the paper's
+sign at p < 0.01 and no slice has the opposite sign at p < 0.01; "mixed"
+when slices have significant slopes of both signs; "contradicted" when the
+combined slope has the opposite sign at p < 0.01; "inconclusive" otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    tomllib = None
+
+from vibrobed.archive import aggregate_flag_names, open_archive, student_two_sided_p
+
+NUMBERS = "paper_results.json"
+RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
+            "run.transient_periods", "run.dt", "grains.count")
+QUICK_NUMBERS = "quick_aggregates.json"
+SIGNIFICANCE = 0.01
+INT_KEYS = ("delta_z_n", "done", "failed", "requested", "nonstationary", "flags")
+EXCLUDING_FLAGS = 1 | 2 | 4  # failures, drift, memory: the point's mean is not trusted
+POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "done", "failed", "requested",
+              "nonstationary", "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p",
+              "flags")
+
+
+def _finite(v):
+    v = v.item() if hasattr(v, "item") else v
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+def fingerprint(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.exists() else ""
+
+
+# -- archive -> numbers ------------------------------------------------------
+def summarise(archive: Path, quick_numbers: Path) -> dict:
+    """The grid points with their aggregates, and what the campaign cost."""
+    with open_archive(str(archive)) as a:
+        grid = a.grid_frame()
+        points = []
+        for g, row in grid.iterrows():
+            tube = bool(row.get("tube.columns", 1.0))
+            point = {"gamma": float(row["drive.gamma"]), "omega": float(row["drive.omega"]),
+                     "dc": float(row["tube.dc"]), "tube": tube}
+            point.update({k: _finite(row[k]) for k in POINT_KEYS})
+            point.update({k: int(point[k]) for k in INT_KEYS if point[k] is not None})
+            decisions = a.adaptive_decisions()
+            point["decision"] = decisions[g]["decision"] if decisions and decisions[g] else None
+            points.append(point)
+        attempts = a.attempts()
+        runs = a.runs()
+        prov = a.provenance()
+        failures = [{"grid": f["grid"], "replica": f["replica"], "reason": f["reason"]} for f in a.failures()]
+        counts = dict(a.counts)
+        case_flags = {}
+        for c in a.nonstationary_cases():
+            for name in c["flags"]:
+                case_flags[name] = case_flags.get(name, 0) + 1
+        run = {k: a.scene_value(k) for k in RUN_KEYS}
+        axes = {key: sorted({float(v) for v in a.grid_params[:, k]}) for k, key in enumerate(a.axes)}
+        try:
+            adaptive = tomllib.loads(prov.get("campaign_text", "")).get("adaptive", {})
+        except tomllib.TOMLDecodeError:
+            adaptive = {}
+    case_s = [r["wall_s"] for r in attempts if r.get("outcome_name") == "done" and math.isfinite(r["wall_s"])]
+    wall = sum(max(0.0, r["end_time"] - r["start_time"]) for r in runs if r["end_time"] > 0)
+    try:
+        created = datetime.fromtimestamp(float(prov.get("created", "")), timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    except ValueError:
+        created = prov.get("created", "")
+    return {
+        "archive": archive.name, "git_commit": prov.get("git_commit", ""), "created": created,
+        "axes": axes, "adaptive": adaptive, "run": run, "case_flags": case_flags,
+        "physics_fingerprint": fingerprint(quick_numbers),
+        "ranks": max((r["ranks"] for r in runs), default=0),
+        "wall_s": wall, "case_s_total": float(sum(case_s)),
+        "case_s_median": float(np.median(case_s)) if case_s else None,
+        "counts": counts, "failures": failures, "points": points,
+    }
+
+
+# -- trends ------------------------------------------------------------------
+def weighted_slope(x, y, sem) -> tuple[float, float]:
+    """Inverse-variance weighted least-squares slope of y on x, and its se."""
+    x, y, sem = (np.asarray(v, dtype=float) for v in (x, y, sem))
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(sem) & (sem > 0)
+    if np.count_nonzero(ok) < 2 or np.ptp(x[ok]) == 0:
+        return math.nan, math.nan
+    w = 1.0 / sem[ok] ** 2
+    xm = np.sum(w * x[ok]) / np.sum(w)
+    ym = np.sum(w * y[ok]) / np.sum(w)
+    sxx = np.sum(w * (x[ok] - xm) ** 2)
+    return float(np.sum(w * (x[ok] - xm) * (y[ok] - ym)) / sxx), float(1.0 / math.sqrt(sxx))
+
+
+def _p(slope: float, se: float) -> float:
+    return student_two_sided_p(slope / se, 1e6) if math.isfinite(slope) and se > 0 else math.nan
+
+
+def trend(points: list[dict], value: str, along: str, fixed: tuple[str, ...], sign: int) -> dict:
+    """The paper's claim that `value` changes with `along` in direction `sign`
+    at every combination of the `fixed` keys, on the trusted points."""
+    trusted = [p for p in points if not (p["flags"] or 0) & EXCLUDING_FLAGS]
+    keys = sorted({tuple(p[k] for k in fixed) for p in points})
+    slices = []
+    for key in keys:
+        sel = sorted((p for p in trusted if tuple(p[k] for k in fixed) == key), key=lambda p: p[along])
+        x = [p[along] for p in sel]
+        y = [p[f"{value}_mean"] if p[f"{value}_mean"] is not None else math.nan for p in sel]
+        s = [p[f"{value}_sem"] if p[f"{value}_sem"] is not None else math.nan for p in sel]
+        slope, se = weighted_slope(x, y, s)
+        slices.append({"at": dict(zip(fixed, key)), "points": len(sel), "slope": slope, "se": se,
+                       "p": _p(slope, se)})
+    usable = [s for s in slices if math.isfinite(s["slope"]) and s["se"] > 0]
+    if usable:
+        w = np.array([1 / s["se"] ** 2 for s in usable])
+        combined = float(np.sum(w * [s["slope"] for s in usable]) / np.sum(w))
+        combined_se = float(1 / math.sqrt(np.sum(w)))
+    else:
+        combined, combined_se = math.nan, math.nan
+    combined_p = _p(combined, combined_se)
+    agree = sum(1 for s in usable if s["p"] < SIGNIFICANCE and s["slope"] * sign > 0)
+    oppose = sum(1 for s in usable if s["p"] < SIGNIFICANCE and s["slope"] * sign < 0)
+    if agree and oppose:
+        verdict = "mixed"
+    elif math.isfinite(combined_p) and combined_p < SIGNIFICANCE and combined * sign < 0:
+        verdict = "contradicted"
+    elif math.isfinite(combined_p) and combined_p < SIGNIFICANCE and combined * sign > 0 and not oppose:
+        verdict = "supported"
+    else:
+        verdict = "inconclusive"
+    return {"slices": slices, "combined": combined, "combined_se": combined_se, "combined_p": combined_p,
+            "agree": agree, "oppose": oppose, "excluded": len(points) - len(trusted), "verdict": verdict}
+
+
+def tube_effect(points: list[dict]) -> list[dict]:
+    """Δz with the tube minus Δz of its no-tube control at the same place."""
+    control = {(p["gamma"], p["omega"], p["dc"]): p for p in points if not p["tube"]}
+    out = []
+    for p in points:
+        c = control.get((p["gamma"], p["omega"], p["dc"]))
+        if not p["tube"] or c is None:
+            continue
+        ok = all(v is not None for v in (p["delta_z_mean"], p["delta_z_sem"], c["delta_z_mean"], c["delta_z_sem"]))
+        mean = p["delta_z_mean"] - c["delta_z_mean"] if ok else math.nan
+        sem = math.hypot(p["delta_z_sem"], c["delta_z_sem"]) if ok else math.nan
+        out.append({"gamma": p["gamma"], "omega": p["omega"], "dc": p["dc"], "delta_z_mean": mean,
+                    "delta_z_sem": sem, "flags": (p["flags"] or 0) | (c["flags"] or 0)})
+    return out
+
+
+CLAIMS = (  # (title, value, along, fixed, paper's sign, which points)
+    ("Δz increases with the tube diameter D_c (at fixed Γ, ω)", "delta_z", "dc", ("gamma", "omega"), +1, "tube"),
+    ("Δz decreases as ω increases (at fixed Γ, D_c)", "delta_z", "omega", ("gamma", "dc"), -1, "tube"),
+    ("Convection I weakens as ω increases (at fixed Γ, D_c)", "I", "omega", ("gamma", "dc"), -1, "tube"),
+    ("The tube's own effect, Δz minus its control, increases with D_c", "delta_z", "dc", ("gamma", "omega"), +1,
+     "effect"),
+    ("The tube's own effect decreases as ω increases", "delta_z", "omega", ("gamma", "dc"), -1, "effect"),
+)
+
+
+def claims(summary: dict) -> list[dict]:
+    tube = [p for p in summary["points"] if p["tube"]]
+    effect = tube_effect(summary["points"])
+    out = []
+    for title, value, along, fixed, sign, which in CLAIMS:
+        pts = tube if which == "tube" else effect
+        if which == "effect":
+            pts = [dict(p, I_mean=None, I_sem=None) for p in pts]
+        out.append({"title": title, **trend(pts, value, along, fixed, sign)})
+    return out
+
+
+# -- numbers -> figures and text -------------------------------------------------
+def _pm(mean, sem, digits=2) -> str:
+    if mean is None or not math.isfinite(mean):
+        return "–"
+    if sem is None or not math.isfinite(sem):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} ± {sem:.{digits}f}"
+
+
+def _pval(p) -> str:
+    return "–" if p is None or not math.isfinite(p) else (f"{p:.2g}" if p >= 1e-4 else "<1e-4")
+
+
+def draw(summary: dict, figures: Path) -> list[str]:
+    """Δz against D_c and I against ω, one panel per Γ; returns the file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = summary["points"]
+    gammas = sorted({p["gamma"] for p in pts})
+    omegas = sorted({p["omega"] for p in pts})
+    dcs = sorted({p["dc"] for p in pts})
+    names = []
+
+    def errorbars(ax, sel, x, value, **kw):
+        sel = sorted(sel, key=lambda p: p[x])
+        ys = [p[f"{value}_mean"] if p[f"{value}_mean"] is not None else np.nan for p in sel]
+        es = [p[f"{value}_sem"] if p[f"{value}_sem"] is not None else np.nan for p in sel]
+        ax.errorbar([p[x] for p in sel], ys, yerr=es, capsize=3, marker="o", ms=4, **kw)
+
+    fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
+    for ax, gamma in zip(axes[0], gammas):
+        for k, omega in enumerate(omegas):
+            color = f"C{k}"
+            sel = [p for p in pts if p["gamma"] == gamma and p["omega"] == omega]
+            errorbars(ax, [p for p in sel if p["tube"]], "dc", "delta_z", color=color, label=f"ω = {omega:g}")
+            errorbars(ax, [p for p in sel if not p["tube"]], "dc", "delta_z", color=color, ls="--", alpha=0.6,
+                      label=f"ω = {omega:g}, no tube")
+        ax.axhline(0, color="0.6", lw=0.8)
+        ax.set_title(f"Γ = {gamma:g}")
+        ax.set_xlabel("D_c (tube inner width)")
+    axes[0][0].set_ylabel("Δz (inside − outside), ± sem")
+    axes[0][-1].legend(fontsize=7)
+    fig.tight_layout()
+    names.append("paper_delta_z.png")
+    fig.savefig(figures / names[-1], dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
+    for ax, gamma in zip(axes[0], gammas):
+        for k, dc in enumerate(dcs):
+            sel = [p for p in pts if p["gamma"] == gamma and p["dc"] == dc and p["tube"]]
+            errorbars(ax, sel, "omega", "I", color=f"C{k}", label=f"D_c = {dc:g}")
+        sel = [p for p in pts if p["gamma"] == gamma and p["dc"] == dcs[-1] and not p["tube"]]
+        errorbars(ax, sel, "omega", "I", color="0.4", ls="--", label="no tube")
+        ax.set_title(f"Γ = {gamma:g}")
+        ax.set_xlabel("ω")
+        ax.set_yscale("log")
+    axes[0][0].set_ylabel("convection I, ± sem")
+    axes[0][-1].legend(fontsize=7)
+    fig.tight_layout()
+    names.append("paper_flow.png")
+    fig.savefig(figures / names[-1], dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    return names
+
+
+def _values(key: str, v: list[float]) -> str:
+    if key == "tube.columns":
+        return "{" + ", ".join("true" if x else "false" for x in v) + "}"
+    return "{" + ", ".join(f"{x:g}" for x in v) + "}"
+
+
+def _replicas(adaptive: dict) -> str:
+    if not adaptive:
+        return "a fixed number per grid point"
+    return (f"adaptive, {adaptive.get('min_replicas')} per grid point, then {adaptive.get('batch')} more at a "
+            f"time while the sem of Δz exceeded {adaptive.get('target_sem_delta_z')}, up to "
+            f"{adaptive.get('max_replicas')}")
+
+
+def _duration(s) -> str:
+    if s is None or not math.isfinite(s):
+        return "–"
+    return f"{s / 3600:.2f} h" if s >= 3600 else f"{s / 60:.1f} min"
+
+
+def render(summary: dict, figure_names: list[str]) -> str:
+    pts = summary["points"]
+    tube = sorted((p for p in pts if p["tube"]), key=lambda p: (p["gamma"], p["omega"], -p["dc"]))
+    control = {(p["gamma"], p["omega"], p["dc"]): p for p in pts if not p["tube"]}
+    effect = {(p["gamma"], p["omega"], p["dc"]): p for p in tube_effect(pts)}
+    verdicts = claims(summary)
+    c, r = summary["counts"], summary["run"]
+    flagged = [p for p in pts if p["flags"]]
+    ns = sum(p["nonstationary"] or 0 for p in pts)
+    done = sum(p["done"] or 0 for p in pts)
+    L = []
+    L += ["# Results on the paper's grid", "",
+          "<!-- Written by `python3 -m vibrobed.studies.paper_results ARCHIVE --docs docs` from the archive of "
+          "campaigns/maeno1995.toml; do not edit by hand (the test paper_results_current compares it with "
+          f"docs/figures/{NUMBERS}). -->", "",
+          f"Archive `{summary['archive']}` of `campaigns/maeno1995.toml`, code {summary['git_commit'][:12]}, "
+          f"created {summary['created']}.", "",
+          "## What was run", "",
+          f"- {len(pts)} grid points: " + " × ".join(f"{k} {_values(k, v)}" for k, v in summary["axes"].items())
+          + ("; `tube.columns = false` is the bed without the tube, with Δz measured at the same place."
+             if "tube.columns" in summary["axes"] else "; no no-tube controls."),
+          f"- Each case: {r['grains.count']} grains, pre-shaken {r['init.preshake_periods']} periods at "
+          f"Γ {r['init.preshake_gamma']}, ω {r['init.preshake_omega']}, then {r['run.periods']} periods of which "
+          f"the first {r['run.transient_periods']} are discarded as transient (docs/STATISTICS.md).",
+          f"- Replicas: {_replicas(summary['adaptive'])}. Cases: {c.get('done', 0)} done, {c.get('failed', 0)} "
+          f"failed, {c.get('pending', 0)} pending.",
+          f"- Cost: {_duration(summary['wall_s'])} of wall time on {summary['ranks']} ranks "
+          f"({summary['ranks'] - 1} workers) of this 2-core machine, shared with other builds while it ran; "
+          f"{_duration(summary['case_s_total'])} of case time in all, median {summary['case_s_median'] or 0:.1f} s "
+          "per case.", "",
+          "## Is the data stationary?", "",
+          f"- {ns} of {done} done replicas carry a per-case stationarity flag (docs/STATISTICS.md §1): "
+          + (", ".join(f"{name} {n}" for name, n in sorted(summary["case_flags"].items())) or "none")
+          + f". The drift test alone would flag about {0.01 * done:.1f} of them by chance at p = 0.01.",
+          f"- {len(flagged)} of {len(pts)} grid points carry a flag: "
+          + (", ".join(f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}: "
+                       f"{', '.join(aggregate_flag_names(int(p['flags'])))}" for p in flagged) or "none") + ".",
+          "- Points flagged for failures, drift or preparation memory are left out of the verdicts below.", "",
+          "## The paper's claims", "",
+          "Each claim is tested slice by slice with an inverse-variance weighted slope, and over all slices "
+          f"by their combined slope; significant means p < {SIGNIFICANCE} (module docstring of "
+          "`vibrobed.studies.paper_results`).", "",
+          "| claim | verdict | combined slope ± se | p | slices for / against (of) | points left out |",
+          "|---|---|---|---|---|---|"]
+    for v in verdicts:
+        n = sum(1 for s in v["slices"] if math.isfinite(s["slope"]))
+        L.append(f"| {v['title']} | **{v['verdict']}** | {_pm(v['combined'], v['combined_se'], 3)} | "
+                 f"{_pval(v['combined_p'])} | {v['agree']} / {v['oppose']} ({n}) | {v['excluded']} |")
+    L += ["", "## Every grid point", "",
+          "Δz and I are means over replicas ± their standard error; each replica's Δz is itself a window "
+          "mean. Flags: F failures > 10 %, D drift between halves, M preparation memory, T sem target missed, "
+          "R fewer than 3 replicas, X physics overridden. `non-st.` counts replicas with a per-case "
+          "stationarity flag.", "",
+          "| Γ | ω | D_c | Δz tube | Δz no tube | tube effect | I tube | I no tube | replicas | non-st. | "
+          "memory slope (p) | flags |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for p in tube:
+        key = (p["gamma"], p["omega"], p["dc"])
+        ctl, eff = control.get(key), effect.get(key)
+        flags = "".join(l for b, l in ((1, "F"), (2, "D"), (4, "M"), (8, "T"), (16, "R"), (32, "X"))
+                        if (p["flags"] or 0) & b) + ("/" + "".join(
+                            l for b, l in ((1, "F"), (2, "D"), (4, "M"), (8, "T"), (16, "R"), (32, "X"))
+                            if (ctl["flags"] or 0) & b) if ctl and ctl["flags"] else "")
+        L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {_pm(p['delta_z_mean'], p['delta_z_sem'])} | "
+                 f"{_pm(ctl['delta_z_mean'], ctl['delta_z_sem']) if ctl else '–'} | "
+                 f"{_pm(eff['delta_z_mean'], eff['delta_z_sem']) if eff else '–'} | "
+                 f"{_pm(p['I_mean'], p['I_sem'], 0)} | {_pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
+                 f"{p['done']}+{p['failed']}f | {p['nonstationary']} | "
+                 f"{_pm(p['memory_slope'], p['memory_slope_se'])} ({_pval(p['memory_p'])}) | {flags or '–'} |")
+    L += ["", "## Figures", ""]
+    L += [f"![{n}](figures/{n})" for n in figure_names]
+    if summary["failures"]:
+        L += ["", "## Failed replicas", ""]
+        L += [f"- {f['grid']}, replica {f['replica']}: {f['reason']}" for f in summary["failures"]]
+    L += ["", "## What this does not settle", "",
+          "- I counts net crossings of cell faces and is biased upwards by diffusive back-and-forth crossings; "
+          "it is not corrected for that noise floor here.",
+          "- The model's springs are soft (docs/MODEL.md); whether these trends survive stiffer grains is a "
+          "separate study.",
+          "- The campaign is deterministic: rerunning it with the same code gives these numbers bit for bit; "
+          "more replicas (`vibrobed extend`) shrink the error bars without changing the existing ones.", ""]
+    return "\n".join(L)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.paper_results", description=__doc__.split("\n\n")[0])
+    p.add_argument("archive", type=Path, nargs="?", help="an archive of campaigns/maeno1995.toml")
+    p.add_argument("--docs", type=Path, required=True, help="the docs directory (RESULTS.md, figures/)")
+    p.add_argument("--check", action="store_true", help="exit 1 if RESULTS.md is not what the stored numbers give, "
+                   "or the numbers predate the current physics")
+    args = p.parse_args(argv)
+    figures = args.docs / "figures"
+    numbers = figures / NUMBERS
+    if args.check:
+        summary = json.loads(numbers.read_text())
+        names = [n for n in ("paper_delta_z.png", "paper_flow.png") if (figures / n).exists()]
+        problems = []
+        if (args.docs / "RESULTS.md").read_text() != render(summary, names):
+            problems.append("docs/RESULTS.md differs from what the stored numbers give")
+        if len(names) < 2:
+            problems.append("a figure is missing")
+        if summary["physics_fingerprint"] != fingerprint(figures / QUICK_NUMBERS):
+            problems.append(f"the numbers were produced by other physics (the quick campaign's numbers changed "
+                            f"since): run the paper campaign again")
+        for line in problems:
+            print(f"paper results are stale: {line}", file=sys.stderr)
+        if not problems:
+            print(f"docs/RESULTS.md matches {numbers} and the current physics")
+        return 1 if problems else 0
+    if args.archive is None:
+        p.error("an archive is needed unless --check")
+    summary = summarise(args.archive, figures / QUICK_NUMBERS)
+    figures.mkdir(parents=True, exist_ok=True)
+    numbers.write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    names = draw(summary, figures)
+    (args.docs / "RESULTS.md").write_text(render(summary, names))
+    print(f"wrote {args.docs / 'RESULTS.md'}, {numbers} and {', '.join(names)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
