@@ -42,7 +42,7 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
-from vibrobed.archive import aggregate_flag_names, open_archive, student_two_sided_p
+from vibrobed.archive import open_archive, student_two_sided_p
 
 NUMBERS = "paper_results.json"
 RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
@@ -50,6 +50,7 @@ RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega
 QUICK_NUMBERS = "quick_aggregates.json"
 SIGNIFICANCE = 0.01
 INT_KEYS = ("delta_z_n", "done", "failed", "requested", "nonstationary", "flags")
+CASE_DRIFT_CHANCE = 2 * 0.0026998  # two-sided P(|z| > 3), for delta z and for I
 EXCLUDING_FLAGS = 1 | 2 | 4  # failures, drift, memory: the point's mean is not trusted
 POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "done", "failed", "requested",
               "nonstationary", "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p",
@@ -162,7 +163,7 @@ def trend(points: list[dict], value: str, along: str, fixed: tuple[str, ...], si
         verdict = "supported"
     else:
         verdict = "inconclusive"
-    return {"slices": slices, "combined": combined, "combined_se": combined_se, "combined_p": combined_p,
+    return {"sign": sign, "slices": slices, "combined": combined, "combined_se": combined_se, "combined_p": combined_p,
             "agree": agree, "oppose": oppose, "excluded": len(points) - len(trusted), "verdict": verdict}
 
 
@@ -234,6 +235,9 @@ def draw(summary: dict, figures: Path) -> list[str]:
         sel = sorted(sel, key=lambda p: p[x])
         ys = [p[f"{value}_mean"] if p[f"{value}_mean"] is not None else np.nan for p in sel]
         es = [p[f"{value}_sem"] if p[f"{value}_sem"] is not None else np.nan for p in sel]
+        if not np.any(np.isfinite(ys)):
+            return  # nothing done here yet: no line
+        es = np.nan_to_num(np.asarray(es, dtype=float), nan=0.0)  # no error bar where there is no sem
         ax.errorbar([p[x] for p in sel], ys, yerr=es, capsize=3, marker="o", ms=4, **kw)
 
     fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
@@ -246,7 +250,7 @@ def draw(summary: dict, figures: Path) -> list[str]:
                       label=f"ω = {omega:g}, no tube")
         ax.axhline(0, color="0.6", lw=0.8)
         ax.set_title(f"Γ = {gamma:g}")
-        ax.set_xlabel("D_c (tube inner width)")
+        ax.set_xlabel("D_c (distance of the tube columns)")
     axes[0][0].set_ylabel("Δz (inside − outside), ± sem")
     axes[0][-1].legend(fontsize=7)
     fig.tight_layout()
@@ -287,6 +291,38 @@ def _replicas(adaptive: dict) -> str:
             f"{adaptive.get('max_replicas')}")
 
 
+def _in_words(v: dict) -> str:
+    n = sum(1 for s in v["slices"] if math.isfinite(s["slope"]))
+    combined = (f"the combined slope is {_pm(v['combined'], v['combined_se'], 3)} (p {_pval(v['combined_p'])})"
+                if math.isfinite(v["combined"]) else "no slope could be estimated")
+    sig = math.isfinite(v["combined_p"]) and v["combined_p"] < SIGNIFICANCE
+    lean = ""
+    if sig and v["verdict"] == "mixed":
+        lean = ", on balance " + ("with" if v["combined"] * v["sign"] > 0 else "against") + " the paper"
+    text = {"supported": "holds",
+            "contradicted": "does not hold: the data show the opposite",
+            "mixed": f"depends on where one looks{lean}",
+            "inconclusive": "cannot be decided from these error bars"}[v["verdict"]]
+    return (f"*{v['title']}* {text}: {combined} over {n} slices; {v['agree']} of them agree with the paper "
+            f"and {v['oppose']} oppose it on their own (p < {SIGNIFICANCE}).")
+
+
+def _where(p: dict) -> str:
+    return f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}"
+
+
+def _grid_flags(pts: list[dict]) -> str:
+    parts = []
+    for bit, name in ((2, "drift"), (4, "memory"), (1, "failures"), (16, "few_replicas"), (32, "modified"),
+                      (8, "target_missed")):
+        sel = [p for p in pts if (p["flags"] or 0) & bit]
+        if name == "target_missed":
+            parts.append(f"target_missed {len(sel)} (the sem of Δz stayed above the target at the replica limit)")
+        else:
+            parts.append(f"{name} {len(sel)}" + (f" ({'; '.join(_where(p) for p in sel)})" if sel else ""))
+    return ", ".join(parts)
+
+
 def _duration(s) -> str:
     if s is None or not math.isfinite(s):
         return "–"
@@ -300,7 +336,6 @@ def render(summary: dict, figure_names: list[str]) -> str:
     effect = {(p["gamma"], p["omega"], p["dc"]): p for p in tube_effect(pts)}
     verdicts = claims(summary)
     c, r = summary["counts"], summary["run"]
-    flagged = [p for p in pts if p["flags"]]
     ns = sum(p["nonstationary"] or 0 for p in pts)
     done = sum(p["done"] or 0 for p in pts)
     L = []
@@ -326,10 +361,13 @@ def render(summary: dict, figure_names: list[str]) -> str:
           "## Is the data stationary?", "",
           f"- {ns} of {done} done replicas carry a per-case stationarity flag (docs/STATISTICS.md §1): "
           + (", ".join(f"{name} {n}" for name, n in sorted(summary["case_flags"].items())) or "none")
-          + f". The drift test alone would flag about {0.01 * done:.1f} of them by chance at p = 0.01.",
-          f"- {len(flagged)} of {len(pts)} grid points carry a flag: "
-          + (", ".join(f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}: "
-                       f"{', '.join(aggregate_flag_names(int(p['flags'])))}" for p in flagged) or "none") + ".",
+          + f". By chance alone the per-case drift test (halves more than 3 sems apart, Δz and I) would flag "
+          f"about {CASE_DRIFT_CHANCE * done:.1f}; late_transient and few_samples say the window is short for "
+          "that replica's correlation time, not that it drifts.",
+          f"- Grid points, by flag (§2; a point can carry several): " + _grid_flags(pts)
+          + f". By chance alone the halves test (Δz or I, p < {SIGNIFICANCE}) would flag about "
+          f"{2 * SIGNIFICANCE * len(pts):.1f} of the {len(pts)} points, and the memory test about "
+          f"{SIGNIFICANCE * len(pts):.1f}.",
           "- Points flagged for failures, drift or preparation memory are left out of the verdicts below.", "",
           "## The paper's claims", "",
           "Each claim is tested slice by slice with an inverse-variance weighted slope, and over all slices "
@@ -341,6 +379,8 @@ def render(summary: dict, figure_names: list[str]) -> str:
         n = sum(1 for s in v["slices"] if math.isfinite(s["slope"]))
         L.append(f"| {v['title']} | **{v['verdict']}** | {_pm(v['combined'], v['combined_se'], 3)} | "
                  f"{_pval(v['combined_p'])} | {v['agree']} / {v['oppose']} ({n}) | {v['excluded']} |")
+    L += ["", "In words:", ""]
+    L += [f"- {_in_words(v)}" for v in verdicts]
     L += ["", "## Every grid point", "",
           "Δz and I are means over replicas ± their standard error; each replica's Δz is itself a window "
           "mean. Flags: F failures > 10 %, D drift between halves, M preparation memory, T sem target missed, "
