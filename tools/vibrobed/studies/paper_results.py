@@ -113,6 +113,18 @@ def summarise(archive: Path, quick_numbers: Path) -> dict:
     }
 
 
+def same_seeds(first: Path, second: Path) -> int:
+    """Cases of `second` whose seed equals that of the case with the same axis values and replica in `first`."""
+    def seeds(path):
+        with open_archive(str(path)) as a:
+            params = np.asarray(a.case("params"), dtype=float).reshape(a.n_cases, -1)
+            axes, seed, replica = list(a.axes), a.case("seed"), a.case("replica")
+            return {(frozenset((k, params[c][i]) for i, k in enumerate(axes)), int(replica[c])): int(seed[c])
+                    for c in range(a.n_cases)}
+    a, b = seeds(first), seeds(second)
+    return sum(1 for k, v in b.items() if a.get(k) == v)
+
+
 # -- trends ------------------------------------------------------------------
 def weighted_slope(x, y, sem) -> tuple[float, float]:
     """Inverse-variance weighted least-squares slope of y on x, and its se."""
@@ -307,6 +319,44 @@ def _in_words(v: dict) -> str:
             f"and {v['oppose']} oppose it on their own (p < {SIGNIFICANCE}).")
 
 
+def _follow_up(summary: dict) -> list[str]:
+    """The points rerun with a longer transient and window, beside the paper campaign's numbers."""
+    f = summary.get("follow_up")
+    if not f:
+        return []
+    base = {(p["gamma"], p["omega"], p["dc"], p["tube"]): p for p in summary["points"]}
+    r, r0 = f["run"], summary["run"]
+    L = ["", "## A longer window where the halves disagreed", "",
+         f"The same cases ({f['same_seeds']} of {f['counts'].get('done', 0) + f['counts'].get('failed', 0)} seeds equal to the paper campaign's: the campaign seed, the axis values and the replica give them) rerun with periods "
+         f"{r['run.periods']} and transient {r['run.transient_periods']} instead of {r0['run.periods']} and "
+         f"{r0['run.transient_periods']} (`campaigns/maeno1995_window.toml`, archive `{f['archive']}`, "
+         f"{_duration(f['wall_s'])} on the same machine). p(Δz), p(I): the window-halves test; memory: the p of "
+         "the memory slope.", "",
+         "| Γ | ω | D_c | tube | Δz, shipped window | p(Δz), p(I), memory | Δz, longer window | p(Δz), p(I), memory |",
+         "|---|---|---|---|---|---|---|---|"]
+
+    def checks(p):
+        return f"{_pval(p['delta_z_halves_p'])}, {_pval(p['I_halves_p'])}, {_pval(p['memory_p'])}"
+
+    for p in sorted(f["points"], key=lambda p: (p["gamma"], p["omega"], -p["dc"], not p["tube"])):
+        b = base.get((p["gamma"], p["omega"], p["dc"], p["tube"]))
+        L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {'yes' if p['tube'] else 'no'} | "
+                 + (f"{_pm(b['delta_z_mean'], b['delta_z_sem'])} ({b['done']}) | {checks(b)} | " if b else "– | – | ")
+                 + f"{_pm(p['delta_z_mean'], p['delta_z_sem'])} ({p['done']}) | {checks(p)} |")
+    flagged = [p for p in f["points"] if (p["flags"] or 0) & EXCLUDING_FLAGS]
+    before = [b for b in (base.get((p["gamma"], p["omega"], p["dc"], p["tube"])) for p in f["points"])
+              if b and (b["flags"] or 0) & EXCLUDING_FLAGS]
+    moved = [p for p in f["points"] if (b := base.get((p["gamma"], p["omega"], p["dc"], p["tube"])))
+             and None not in (p["delta_z_mean"], b["delta_z_mean"], p["delta_z_sem"], b["delta_z_sem"])
+             and abs(p["delta_z_mean"] - b["delta_z_mean"]) > 2 * math.hypot(p["delta_z_sem"], b["delta_z_sem"])]
+    L += ["", f"With the shipped window {len(before)} of these {len(f['points'])} points carry a drift, memory or "
+          f"failure flag; with the longer one {len(flagged)}. Δz moved by more than two combined sems at "
+          f"{len(moved)} of them" + (f" ({'; '.join(_where(p) for p in moved)})" if moved else "") + ". "
+          "Where the longer window clears the flags and moves Δz, the shipped window is too short there, and "
+          "the verdicts above, which leave the flagged points out, are the ones to quote."]
+    return L
+
+
 def _where(p: dict) -> str:
     return f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}"
 
@@ -402,6 +452,7 @@ def render(summary: dict, figure_names: list[str]) -> str:
                  f"{_pm(p['I_mean'], p['I_sem'], 0)} | {_pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
                  f"{p['done']}+{p['failed']}f | {p['nonstationary']} | "
                  f"{_pm(p['memory_slope'], p['memory_slope_se'])} ({_pval(p['memory_p'])}) | {flags or '–'} |")
+    L += _follow_up(summary)
     L += ["", "## Figures", ""]
     L += [f"![{n}](figures/{n})" for n in figure_names]
     if summary["failures"]:
@@ -420,6 +471,8 @@ def render(summary: dict, figure_names: list[str]) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.paper_results", description=__doc__.split("\n\n")[0])
     p.add_argument("archive", type=Path, nargs="?", help="an archive of campaigns/maeno1995.toml")
+    p.add_argument("--follow-up", type=Path, help="an archive of campaigns/maeno1995_window.toml: the points "
+                   "that drifted, rerun with a longer transient and window, shown beside the paper campaign")
     p.add_argument("--docs", type=Path, required=True, help="the docs directory (RESULTS.md, figures/)")
     p.add_argument("--check", action="store_true", help="exit 1 if RESULTS.md is not what the stored numbers give, "
                    "or the numbers predate the current physics")
@@ -445,6 +498,10 @@ def main(argv=None) -> int:
     if args.archive is None:
         p.error("an archive is needed unless --check")
     summary = summarise(args.archive, figures / QUICK_NUMBERS)
+    if args.follow_up is not None:
+        follow = summarise(args.follow_up, figures / QUICK_NUMBERS)
+        summary["follow_up"] = {k: follow[k] for k in ("archive", "run", "points", "wall_s", "counts")}
+        summary["follow_up"]["same_seeds"] = same_seeds(args.archive, args.follow_up)
     figures.mkdir(parents=True, exist_ok=True)
     numbers.write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
     names = draw(summary, figures)
