@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "vibrobed/core/step_plan.hpp"
+
 namespace vibrobed {
 namespace {
 // Close packing of equal discs: at most 6 touching neighbours.
@@ -22,7 +24,7 @@ double MaxAngularFrequency(const SceneDef& scene) {
   double omega2 = 2.0 * k * (springs + kMaxContacts) / m;
   if (scene.plate.enabled) omega2 += scene.plate.k / m;
   if (scene.containment.enabled) omega2 += scene.containment.k / m;
-  return std::sqrt(omega2);
+  return std::sqrt(omega2 * StiffnessScale(scene));  // every stiffness times s
 }
 
 double StabilityBound(Integrator integrator) { return integrator == Integrator::kGear ? 1.1 : 2.0; }
@@ -35,7 +37,7 @@ double DrivePeriod(const SceneDef& scene) { return 2.0 * std::numbers::pi / scen
 
 double ActualDt(const SceneDef& scene) {
   const double period = DrivePeriod(scene);
-  const double steps = std::max(1.0, std::round(period / scene.run.dt));
+  const double steps = std::max(1.0, std::round(period / DtTarget(scene)));
   return period / steps;
 }
 

@@ -32,11 +32,12 @@ ContactExpectation AnalyticContact(ContactTarget target) {
   return {};
 }
 
-Bounce Collide(ContactTarget target, Integrator integrator, double dt_target, double lead) {
+Bounce Collide(ContactTarget target, Integrator integrator, double dt_target, double lead, double stiffness_scale) {
   SceneDef s = scenes::Bare(target == ContactTarget::kFreeDisc ? 2 : 1, GrainShape::kDisc);
   s.grains.disc_radius = 3.0;
   s.run.dt = dt_target;
   s.run.integrator = integrator;
+  s.contact.stiffness_scale = stiffness_scale;
   if (target == ContactTarget::kWallDisc) s.vessel.walls = WallKind::kDiscs;
   if (target == ContactTarget::kPlate) s.plate.enabled = true;
   World world(s);

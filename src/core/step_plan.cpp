@@ -8,6 +8,10 @@ namespace vibrobed {
 
 double AmplitudeFor(double gamma, double g, double omega) { return gamma * g / (omega * omega); }
 
+double StiffnessScale(const SceneDef& scene) { return scene.contact.stiffness_scale; }
+double DampingScale(const SceneDef& scene) { return std::sqrt(scene.contact.stiffness_scale); }
+double DtTarget(const SceneDef& scene) { return scene.run.dt / DampingScale(scene); }
+
 StepPlan StepPlan::For(const SceneDef& scene) {
   StepPlan plan;
   plan.period = DrivePeriod(scene);
@@ -17,6 +21,11 @@ StepPlan StepPlan::For(const SceneDef& scene) {
   plan.sub_particles = static_cast<long>(scene.grains.count) * plan.per_grain;
   plan.drive_amplitude = AmplitudeFor(scene.drive.gamma, scene.gravity.g, scene.drive.omega);
   plan.preshake_amplitude = AmplitudeFor(scene.init.preshake_gamma, scene.gravity.g, scene.init.preshake_omega);
+  const double s = StiffnessScale(scene);
+  plan.contact_k = scene.contact.k * s;
+  plan.contact_gamma = scene.contact.gamma * DampingScale(scene);
+  plan.plate_k = scene.plate.k * s;
+  plan.containment_k = scene.containment.k * s;
   return plan;
 }
 

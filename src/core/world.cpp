@@ -33,9 +33,10 @@ World::World(const SceneDef& scene) : scene_(scene), plan_(StepPlan::For(scene))
   per_grain_ = plan_.per_grain;
   dt_ = plan_.dt;
   inv_mass_ = 1.0 / scene.grains.sub_mass;
-  const double damping = scene.internal_damping ? scene.contact.gamma : 0.0;
-  bond_law_ = SpringDashpot{scene.contact.k, damping, false};
-  contact_law_ = SpringDashpot{scene.contact.k, scene.contact.gamma, scene.contact.clip_tensile};
+  // Stiffnesses and dashpots as StepPlan resolved them (contact.stiffness_scale).
+  const double damping = scene.internal_damping ? plan_.contact_gamma : 0.0;
+  bond_law_ = SpringDashpot{plan_.contact_k, damping, false};
+  contact_law_ = SpringDashpot{plan_.contact_k, plan_.contact_gamma, scene.contact.clip_tensile};
 
   const std::size_t n = static_cast<std::size_t>(grain_count_) * per_grain_;
   p_.Resize(n);
@@ -326,9 +327,9 @@ void World::ComputeForcesImpl(PhaseTimer& timer) {
   if (scene_.vessel.walls == WallKind::kFlat) {
     FlatWallForces<kEnergy, kMonitor>(p_, scene_.vessel.width, vessel_z, vessel_vz, contact_law_, sums, monitors_);
   }
-  if (scene_.plate.enabled) PlateForces<kEnergy, kMonitor>(p_, scene_.plate.k, vessel_z, vessel_vz, sums, monitors_);
+  if (scene_.plate.enabled) PlateForces<kEnergy, kMonitor>(p_, plan_.plate_k, vessel_z, vessel_vz, sums, monitors_);
   if (scene_.containment.enabled) {
-    ContainmentForces<kEnergy>(p_, scene_.containment.k, scene_.vessel.width, sums, monitors_);
+    ContainmentForces<kEnergy>(p_, plan_.containment_k, scene_.vessel.width, sums, monitors_);
   }
   timer.Lap(Phase::kWalls);
 

@@ -77,6 +77,19 @@ double AtLeast(const toml::node& n, double lo, std::string_view why) {
   return v;
 }
 
+// contact.stiffness_scale: the cost grows as sqrt(s) (steps) and the model leaves the
+// soft-grain regime below 1; outside [kMinStiffnessScale, kMaxStiffnessScale] it is a typo.
+constexpr double kMinStiffnessScale = 0.01;
+constexpr double kMaxStiffnessScale = 10000.0;
+double StiffnessScaleValue(const toml::node& n) {
+  const double v = Number(n);
+  if (!(v >= kMinStiffnessScale && v <= kMaxStiffnessScale)) {
+    Fail(n, fmt::format("must be in [{:g}, {:g}] (a factor on every stiffness; the step shrinks as 1/sqrt(s)), got {:g}",
+                        kMinStiffnessScale, kMaxStiffnessScale, v));
+  }
+  return v;
+}
+
 double Phase(const toml::node& n) {
   const double v = Number(n);
   if (!(v >= 0.0 && v < 1.0)) Fail(n, fmt::format("must be a phase in [0, 1), got {}", v));
@@ -245,6 +258,7 @@ const auto kKeys = std::to_array<KeySpec>({
     {"contact", "k", [](SceneDef& d, N n) { d.contact.k = Positive(n); }},
     {"contact", "gamma", [](SceneDef& d, N n) { d.contact.gamma = NonNegative(n); }},
     {"contact", "clip_tensile", [](SceneDef& d, N n) { d.contact.clip_tensile = Bool(n); }},
+    {"contact", "stiffness_scale", [](SceneDef& d, N n) { d.contact.stiffness_scale = StiffnessScaleValue(n); }},
 
     {"vessel", "walls", [](SceneDef& d, N n) { d.vessel.walls = Choice(n, kWalls, "wall kind"); }},
     {"vessel", "width", [](SceneDef& d, N n) { d.vessel.width = Positive(n); }},

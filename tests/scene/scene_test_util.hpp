@@ -57,6 +57,7 @@ inline void ExpectSameDef(const SceneDef& a, const SceneDef& b) {
   EXPECT_EQ(a.grains.sub_mass, b.grains.sub_mass);
   EXPECT_EQ(a.contact.k, b.contact.k);
   EXPECT_EQ(a.contact.gamma, b.contact.gamma);
+  EXPECT_EQ(a.contact.stiffness_scale, b.contact.stiffness_scale);
   EXPECT_EQ(a.contact.clip_tensile, b.contact.clip_tensile);
   EXPECT_EQ(a.vessel.walls, b.vessel.walls);
   EXPECT_EQ(a.vessel.width, b.vessel.width);

@@ -47,6 +47,9 @@ struct ContactDef {
   double k = 600.0;           // spring constant
   double gamma = 2.0;         // dashpot constant
   bool clip_tensile = false;  // clip the dashpot when the total contact force turns attractive
+  // s: every stiffness (pairs, internal springs, plate, containment) times s, every dashpot
+  // times sqrt(s), the target step divided by sqrt(s) (StepPlan resolves it; docs/MODEL.md §2.1).
+  double stiffness_scale = 1.0;
 };
 
 struct VesselDef {

@@ -32,6 +32,8 @@ struct Bounce {
 
 // One collision at approach speed 1, starting `lead` steps before contact:
 // the fractional part of `lead` sets where in a step the contact begins.
-Bounce Collide(ContactTarget target, Integrator integrator, double dt_target, double lead);
+// stiffness_scale: contact.stiffness_scale of the scene (the step follows it).
+Bounce Collide(ContactTarget target, Integrator integrator, double dt_target, double lead,
+               double stiffness_scale = 1.0);
 
 }  // namespace vibrobed::experiments

@@ -15,9 +15,25 @@ struct StepPlan {
   long sub_particles = 0;       // grains x per_grain
   double drive_amplitude = 0.0;  // Gamma g / omega^2 of the drive
   double preshake_amplitude = 0.0;  // the same for the preparation's pre-shake
+  // contact.stiffness_scale resolved (docs/MODEL.md §2.1): what the World's force laws use.
+  double contact_k = 0.0;       // contact.k x s (pairs and internal springs)
+  double contact_gamma = 0.0;   // contact.gamma x sqrt(s): restitution unchanged
+  double plate_k = 0.0;         // plate.k x s
+  double containment_k = 0.0;   // containment.k x s
 
   static StepPlan For(const SceneDef& scene);
 };
+
+// contact.stiffness_scale s. A linear spring-dashpot of reduced mass mu has the
+// damping ratio zeta = gamma / (2 sqrt(k mu)) and restitution e = exp(-pi zeta /
+// sqrt(1 - zeta^2)): k -> s k with gamma -> sqrt(s) gamma keeps zeta, hence e,
+// and shortens the contact time by 1 / sqrt(s); omega_max grows by sqrt(s), so the
+// target step shrinks by 1 / sqrt(s) to keep omega_max dt (stability and the
+// accuracy of docs/ACCURACY.md §1) where run.dt put it. s = 1 multiplies by
+// exactly 1: every bit of the unscaled model is kept.
+double StiffnessScale(const SceneDef& scene);
+double DampingScale(const SceneDef& scene);   // sqrt(s)
+double DtTarget(const SceneDef& scene);       // run.dt / sqrt(s), before T / round(T / dt)
 
 // Vibration amplitude for the dimensionless acceleration gamma = a omega^2 / g.
 double AmplitudeFor(double gamma, double g, double omega);
