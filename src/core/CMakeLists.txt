@@ -18,6 +18,7 @@ add_library(vibrobed_core STATIC
   forces/pairs.cpp
   forces/walls.cpp
   measure/flow_tracker.cpp
+  measure/noise_floor.cpp
   measure/stationarity.cpp
   measure/statistics.cpp
   measure/strobe_monitors.cpp

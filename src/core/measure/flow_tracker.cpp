@@ -16,6 +16,9 @@ FlowTracker::FlowTracker(const SceneDef& scene) {
   horizontal_.assign(static_cast<std::size_t>((nz_ - 1) * nx_), 0);
   period_vertical_ = vertical_;
   period_horizontal_ = horizontal_;
+  face_gross_.assign(vertical_.size() + horizontal_.size(), 0);
+  face_net_sum_.assign(face_gross_.size(), 0.0);
+  face_net_sum_sq_ = face_net_sum_;
   disp_x_.assign(static_cast<std::size_t>(nx_ * nz_), 0.0);
   disp_z_ = disp_x_;
 }
@@ -45,6 +48,7 @@ void FlowTracker::Cross(int g, int i, int j) {
     const std::size_t k = static_cast<std::size_t>(cj * (nx_ - 1) + face);
     vertical_[k] += step;
     period_vertical_[k] += step;
+    ++face_gross_[k];
     ++period_gross_count_;
     ci += step;
   }
@@ -55,6 +59,7 @@ void FlowTracker::Cross(int g, int i, int j) {
     const std::size_t k = static_cast<std::size_t>(face * nx_ + i);
     horizontal_[k] += step;
     period_horizontal_[k] += step;
+    ++face_gross_[vertical_.size() + k];
     ++period_gross_count_;
     cz += step;
   }
@@ -76,6 +81,12 @@ void FlowTracker::Strobe(const std::vector<double>& x, const std::vector<double>
   for (long f : period_horizontal_) sum += std::labs(f);
   period_I_.push_back(static_cast<double>(sum));
   period_gross_.push_back(static_cast<double>(period_gross_count_));
+  const std::size_t nv = period_vertical_.size();
+  for (std::size_t f = 0; f < face_net_sum_.size(); ++f) {
+    const double a = static_cast<double>(f < nv ? period_vertical_[f] : period_horizontal_[f - nv]);
+    face_net_sum_[f] += a;
+    face_net_sum_sq_[f] += a * a;
+  }
   std::fill(period_vertical_.begin(), period_vertical_.end(), 0);
   std::fill(period_horizontal_.begin(), period_horizontal_.end(), 0);
   period_gross_count_ = 0;
@@ -95,6 +106,10 @@ double FlowTracker::I() const {
   for (long f : vertical_) sum += std::labs(f);
   for (long f : horizontal_) sum += std::labs(f);
   return static_cast<double>(sum);
+}
+
+NoiseFloor FlowTracker::EstimateFloor() const {
+  return EstimateNoiseFloor(face_net_sum_, face_net_sum_sq_, face_gross_, static_cast<int>(period_I_.size()));
 }
 
 void FlowTracker::FlowField(std::vector<double>& jx, std::vector<double>& jz) const {

@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include "vibrobed/core/measure/noise_floor.hpp"
+
 namespace vibrobed {
 
 class World;
@@ -37,6 +39,8 @@ class FlowTracker {
   double I() const;
   const std::vector<double>& I_per_period() const { return period_I_; }
   const std::vector<double>& gross_per_period() const { return period_gross_; }
+  // I's floor from the closed periods' per-face nets and the gross crossings (noise_floor.hpp).
+  NoiseFloor EstimateFloor() const;
   // Per cell [j * nx + i]: J = ((F_left + F_right) / 2, (F_bottom + F_top) / 2).
   void FlowField(std::vector<double>& jx, std::vector<double>& jz) const;
   // Per cell: sum of the strobe-to-strobe displacements of the grains that started there.
@@ -54,6 +58,10 @@ class FlowTracker {
   std::vector<long> vertical_, horizontal_;
   std::vector<long> period_vertical_, period_horizontal_;
   long period_gross_count_ = 0;
+  // Per face, vertical faces first: gross crossings, and the sum and sum of squares
+  // of the per-period nets over the closed periods.
+  std::vector<long> face_gross_;
+  std::vector<double> face_net_sum_, face_net_sum_sq_;
   std::vector<double> period_I_, period_gross_;
   std::vector<double> strobe_x_, strobe_z_;
   std::vector<double> disp_x_, disp_z_;
