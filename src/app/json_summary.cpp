@@ -44,7 +44,10 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
   j["params"] = {
       {"set", set},
       {"grains", {{"count", scene.grains.count}, {"shape", scene.grains.shape == GrainShape::kPoeschel ? "poeschel" : "disc"}}},
-      {"contact", {{"k", Number(scene.contact.k)}, {"gamma", Number(scene.contact.gamma)}}},
+      {"contact",
+       {{"k", Number(scene.contact.k)},
+        {"gamma", Number(scene.contact.gamma)},
+        {"stiffness_scale", Number(scene.contact.stiffness_scale)}}},
       {"drive",
        {{"enabled", scene.drive.enabled},
         {"gamma", Number(scene.drive.gamma)},
@@ -94,6 +97,14 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
   j["I_period_drift_z"] = Number(r.I_period_drift_z);
   j["I_period_transient"] = r.I_period_transient;
   j["window_periods"] = r.window_periods;
+  // I against its noise floor (docs/STATISTICS.md 5): the excess and its significance in
+  // units of the floor's spread (the sem of I - floor of this one case).
+  j["I_noise_floor"] = Number(r.I_noise_floor);
+  j["I_noise_sd"] = Number(r.I_noise_sd);
+  j["I_noise_walk"] = Number(r.I_noise_walk);
+  j["I_excess"] = Number(r.I - r.I_noise_floor);
+  j["I_excess_sem"] = Number(r.I_noise_sd);
+  j["I_ratio"] = Number(r.I_noise_floor > 0 ? r.I / r.I_noise_floor : std::nan(""));
   j["stationarity"] = {{"delta_z", StationarityFlagNames(r.stationarity_flags & 0xffu)},
                        {"I_period", StationarityFlagNames(r.stationarity_flags >> kIFlagShift)},
                        {"stationary", r.stationarity_flags == 0}};
@@ -105,6 +116,8 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
                    {"mean_tunnelling", Number(m.mean_tunnelling)},
                    {"max_below_bottom", m.max_below_bottom},
                    {"max_folded_grains", m.max_folded_grains},
+                   {"folded_fraction", Number(m.folded_fraction)},
+                   {"containment_per_period", Number(m.containment_per_period)},
                    {"energy_residual", Number(m.energy_residual)},
                    {"neighbour_builds", m.neighbour_builds}};
   j["profile_s"] = profile;

@@ -88,6 +88,31 @@ struct LastDecision {
   archive::AdaptiveDecision decision;
 };
 
+
+// I against its noise floor (docs/STATISTICS.md 5) and the soft model's limits per grid point.
+template <class GridValues>
+void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const std::vector<archive::Aggregate>& agg,
+                         const GridValues& grid_values) {
+  bool any = false;
+  for (const auto& r : agg) any = any || std::isfinite(r.I_noise_floor_mean);
+  if (!any) return;  // schema 2, or no flow measured
+  std::printf("\nconvection above the noise floor, and model limits (mean over replicas; docs/STATISTICS.md 5)\n");
+  std::printf("  %-36s %-10s %-20s %-7s %-9s %-12s\n", "grid point", "floor", "I - floor", "I/floor", "folded",
+              "contain/T");
+  for (std::size_t g = 0; g < agg.size(); ++g) {
+    const auto& r = agg[g];
+    const double ratio = r.I_noise_floor_mean > 0 ? r.I_mean / r.I_noise_floor_mean : std::nan("");
+    const bool above = std::isfinite(r.I_excess_sem) && r.I_excess_mean > 2.0 * r.I_excess_sem;
+    std::printf("  %-36s %-10s %-20s %-7s %-9s %-12s\n", ParamLabel(axis_keys, grid_values(g)).c_str(),
+                fmt::format("{:.0f}", r.I_noise_floor_mean).c_str(),
+                (PlusMinus(r.I_excess_mean, r.I_excess_sem) + (above ? " *" : "")).c_str(),
+                fmt::format("{:.2f}", ratio).c_str(), fmt::format("{:.2f}%", 100.0 * r.folded_fraction_mean).c_str(),
+                fmt::format("{:.0f}", r.containment_per_period_mean).c_str());
+  }
+  std::printf("  * I - floor above 2 sem; folded: grains folded, mean over strobes; contain/T: containment "
+              "activations per period\n");
+}
+
 }  // namespace
 
 int PrintStatus(const std::string& path, bool json) {
@@ -216,6 +241,11 @@ int PrintStatus(const std::string& path, bool json) {
         row["memory_slope"] = Number(r.memory_slope);
         row["memory_slope_se"] = Number(r.memory_slope_se);
         row["memory_p"] = Number(r.memory_p);
+        row["I_noise_floor_mean"] = Number(r.I_noise_floor_mean);
+        row["I_excess_mean"] = Number(r.I_excess_mean);
+        row["I_excess_sem"] = Number(r.I_excess_sem);
+        row["folded_fraction_mean"] = Number(r.folded_fraction_mean);
+        row["containment_per_period_mean"] = Number(r.containment_per_period_mean);
         row["flags"] = archive::AggregateFlagNames(r.flags);
         row["flag_bits"] = r.flags;
         if (l.adaptive_rounds > 0) {
@@ -290,6 +320,7 @@ int PrintStatus(const std::string& path, bool json) {
       }
       std::printf("\n");
     }
+    PrintNoiseAndLimits(l.axis_keys, agg, grid_values);
     std::printf("\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "
                 "its p (2.2)\n");
     std::printf("flags (docs/STATISTICS.md 2; '.' = not raised)\n");

@@ -40,6 +40,11 @@ std::span<const std::pair<const char*, double Aggregate::*>> AggregateF64Columns
       {"aggregates/memory_slope", &Aggregate::memory_slope},
       {"aggregates/memory_slope_se", &Aggregate::memory_slope_se},
       {"aggregates/memory_p", &Aggregate::memory_p},
+      {"aggregates/I_noise_floor_mean", &Aggregate::I_noise_floor_mean},
+      {"aggregates/I_excess_mean", &Aggregate::I_excess_mean},
+      {"aggregates/I_excess_sem", &Aggregate::I_excess_sem},
+      {"aggregates/folded_fraction_mean", &Aggregate::folded_fraction_mean},
+      {"aggregates/containment_per_period_mean", &Aggregate::containment_per_period_mean},
   };
   return kColumns;
 }
@@ -67,6 +72,7 @@ std::vector<Aggregate> ComputeAggregates(const CaseSummary& s, std::int64_t grid
   const auto n = static_cast<std::size_t>(grid_points);
   std::vector<Aggregate> out(n);
   std::vector<std::vector<double>> dz(n), flux(n), initial(n), dz_halves(n), i_halves(n);
+  std::vector<std::vector<double>> floor(n), excess(n), folded(n), contained(n);
   for (std::size_t c = 0; c < s.status.size(); ++c) {
     const auto g = static_cast<std::size_t>(s.grid_index[c]);
     if (g >= n) continue;
@@ -79,6 +85,10 @@ std::vector<Aggregate> ComputeAggregates(const CaseSummary& s, std::int64_t grid
       initial[g].push_back(At(s.initial_delta_z, c));
       dz_halves[g].push_back(At(s.delta_z_halves_diff, c));
       i_halves[g].push_back(At(s.I_period_halves_diff, c));
+      floor[g].push_back(At(s.I_noise_floor, c));
+      excess[g].push_back(s.I[c] - At(s.I_noise_floor, c));
+      folded[g].push_back(At(s.folded_fraction, c));
+      contained[g].push_back(At(s.containment_per_period, c));
       if (c < s.stationarity_flags.size() && s.stationarity_flags[c] > 0) ++a.nonstationary;
       if (c < s.modified.size() && s.modified[c] != 0) a.flags |= kAggregateModified;
     } else if (s.status[c] == static_cast<int>(CaseStatus::kFailed)) {
@@ -97,6 +107,12 @@ std::vector<Aggregate> ComputeAggregates(const CaseSummary& s, std::int64_t grid
     a.I_sd = i.sd;
     a.I_sem = i.sem;
     a.I_n = i.n;
+    const SampleStats e = Describe(excess[g]);
+    a.I_noise_floor_mean = Describe(floor[g]).mean;
+    a.I_excess_mean = e.mean;
+    a.I_excess_sem = e.sem;
+    a.folded_fraction_mean = Describe(folded[g]).mean;
+    a.containment_per_period_mean = Describe(contained[g]).mean;
     a.failure_fraction = a.done + a.failed > 0 ? static_cast<double>(a.failed) / (a.done + a.failed) : kNaN;
     a.delta_z_halves_p = MeanIsZeroP(dz_halves[g]);
     a.I_halves_p = MeanIsZeroP(i_halves[g]);

@@ -84,6 +84,9 @@ CaseSummary Archive::ReadSummary() const {
   s.initial_delta_z = ReadColumn("cases/initial_delta_z");
   s.delta_z_halves_diff = ReadColumn("cases/delta_z_halves_diff");
   s.I_period_halves_diff = ReadColumn("cases/I_period_halves_diff");
+  s.I_noise_floor = ReadColumn("cases/I_noise_floor");
+  s.folded_fraction = ReadColumn("cases/folded_fraction");
+  s.containment_per_period = ReadColumn("cases/containment_per_period");
   s.stationarity_flags = AsInts(ReadColumn("cases/stationarity_flags"));
   s.modified = AsInts(ReadColumn("cases/modified"));
   s.reason = ReadStrings(h5_->Dataset("cases/reason"), kReasonLength, h5_->dxpl.get());

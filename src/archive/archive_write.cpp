@@ -84,6 +84,9 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   f64("cases/I_period_drift_z", r.I_period_drift_z);
   f64("cases/I_period_halves_diff", r.I_period_halves_diff);
   i32("cases/I_period_transient", r.I_period_transient);
+  f64("cases/I_noise_floor", r.I_noise_floor);
+  f64("cases/I_noise_sd", r.I_noise_sd);
+  f64("cases/I_noise_walk", r.I_noise_walk);
   i32("cases/stationarity_flags", static_cast<std::int32_t>(r.stationarity_flags));
   if (r.flow_nx == layout_.flow_nx && r.flow_nz == layout_.flow_nz) {
     row("cases/flow_jx", r.flow_jx);
@@ -100,6 +103,8 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
   f64("cases/mean_tunnelling", r.monitors.mean_tunnelling);
   i32("cases/max_below_bottom", r.monitors.max_below_bottom);
   i32("cases/max_folded_grains", r.monitors.max_folded_grains);
+  f64("cases/folded_fraction", r.monitors.folded_fraction);
+  f64("cases/containment_per_period", r.monitors.containment_per_period);
   f64("cases/energy_residual", r.monitors.energy_residual);
   i64("cases/neighbour_builds", r.monitors.neighbour_builds);
   const std::vector<double> profile(r.profile.seconds.begin(), r.profile.seconds.end());

@@ -76,6 +76,7 @@ class CaseRun {
       result_.initial_z_outside = levels.z_outside;
     }
     energy_start_ = world_.energy().Budget();
+    activations_start_ = world_.monitors().containment_activations;
     RunPeriods();
     return Finish();
   }
@@ -189,7 +190,11 @@ class CaseRun {
       m.max_tunnelling = std::max(m.max_tunnelling, tunnelling);
       m.mean_tunnelling += (tunnelling - m.mean_tunnelling) / static_cast<double>(period + 1);
       m.max_below_bottom = std::max(m.max_below_bottom, world_.CountBelowBottom());
-      m.max_folded_grains = std::max(m.max_folded_grains, world_.CountFoldedGrains());
+      const int folded = world_.CountFoldedGrains();
+      m.max_folded_grains = std::max(m.max_folded_grains, folded);
+      const double fraction = static_cast<double>(folded) / static_cast<double>(scene_.grains.count);
+      const double strobes = static_cast<double>(period + 1);
+      m.folded_fraction = period == 0 ? fraction : m.folded_fraction + (fraction - m.folded_fraction) / strobes;
     }
     timer.Lap(Phase::kMeasure);
   }
@@ -223,6 +228,10 @@ class CaseRun {
     result_.I_period_transient = i.detected_transient;
     result_.stationarity_flags |= i.flags << kIFlagShift;
     result_.gross_period = flow.gross_per_period();
+    const NoiseFloor floor = flow.EstimateFloor();
+    result_.I_noise_floor = floor.floor;
+    result_.I_noise_sd = floor.sd;
+    result_.I_noise_walk = floor.walk;
     result_.flow_nx = flow.nx();
     result_.flow_nz = flow.nz();
     result_.flow_cell = flow.cell_size();
@@ -254,6 +263,11 @@ class CaseRun {
     result_.monitors.max_overlap = fm.max_overlap;
     result_.monitors.max_spring_strain = fm.max_spring_strain;
     result_.monitors.containment_activations = fm.containment_activations;
+    const long spp = world_.plan().steps_per_period;
+    if (result_.steps > 0 && spp > 0) {
+      result_.monitors.containment_per_period = static_cast<double>(fm.containment_activations - activations_start_) /
+                                                (static_cast<double>(result_.steps) / static_cast<double>(spp));
+    }
     result_.monitors.neighbour_builds = world_.neighbours().builds();
     result_.final_kinetic_energy = world_.KineticEnergy();
     result_.state_hash = StateHash(world_);
@@ -269,6 +283,7 @@ class CaseRun {
   Clock::time_point start_;
   double energy_start_ = 0.0;
   double energy_scale_ = 0.0;
+  long activations_start_ = 0;
 };
 
 }  // namespace

@@ -23,7 +23,7 @@ struct ArchiveHandles;
 }  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 inline constexpr std::size_t kReasonLength = 256;
 inline constexpr std::size_t kHostLength = 64;
 inline constexpr std::size_t kCommandLength = 1024;
@@ -110,6 +110,9 @@ struct Aggregate {
   int nonstationary = 0;  // done replicas with a stationarity flag
   double delta_z_halves_p = 0, I_halves_p = 0;
   double memory_slope = 0, memory_slope_se = 0, memory_p = 0;
+  // Noise floor of I and the model-limit monitors (schema 3, NaN before).
+  double I_noise_floor_mean = 0, I_excess_mean = 0, I_excess_sem = 0;
+  double folded_fraction_mean = 0, containment_per_period_mean = 0;
   int flags = 0;  // AggregateFlag bits
 };
 
@@ -132,6 +135,7 @@ struct CaseSummary {
   std::vector<int> replica;
   std::vector<double> delta_z_mean, I;
   std::vector<double> initial_delta_z, delta_z_halves_diff, I_period_halves_diff;  // NaN in schema-1 archives
+  std::vector<double> I_noise_floor, folded_fraction, containment_per_period;    // NaN before schema 3
   std::vector<int> stationarity_flags;
   std::vector<int> modified;  // cases/modified: 1 when a physics override was applied
   std::vector<std::string> reason;

@@ -35,6 +35,9 @@ struct CaseMonitors {
   double mean_tunnelling = 0.0;
   int max_below_bottom = 0;   // sub-particles below the bottom line, max over strobes
   int max_folded_grains = 0;  // World::CountFoldedGrains, max over strobes (recorded, not a failure)
+  double folded_fraction = std::numeric_limits<double>::quiet_NaN();  // mean over strobes of folded / grains
+  // Containment activations after t = 0 per vibration period (settling and pre-shake excluded).
+  double containment_per_period = std::numeric_limits<double>::quiet_NaN();
   double energy_residual = std::numeric_limits<double>::quiet_NaN();  // |budget drift| / energy scale
   long neighbour_builds = 0;
 };
@@ -78,6 +81,10 @@ struct CaseResult {
   double I_period_drift_z = std::numeric_limits<double>::quiet_NaN();
   double I_period_halves_diff = std::numeric_limits<double>::quiet_NaN();
   int I_period_transient = 0;
+  // I without persistent flow, its spread, and the random-walk bound (noise_floor.hpp).
+  double I_noise_floor = std::numeric_limits<double>::quiet_NaN();
+  double I_noise_sd = std::numeric_limits<double>::quiet_NaN();
+  double I_noise_walk = std::numeric_limits<double>::quiet_NaN();
   // StationarityFlag bits of delta z, and of the per-period I shifted by kIFlagShift.
   std::uint32_t stationarity_flags = 0;
   int flow_nx = 0, flow_nz = 0;
