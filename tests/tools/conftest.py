@@ -21,6 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from vibrobed.archive import SCHEMA_VERSION
 
 ROOT = Path(__file__).resolve().parents[2]
 TOOLS = ROOT / "tools"
@@ -189,7 +190,7 @@ def bad_files(work, campaign_archive) -> dict[str, tuple[Path, str]]:
     newer = d / "newer.h5"
     shutil.copy(campaign_archive, newer)
     with h5py.File(newer, "r+") as f:
-        f.attrs.modify("schema_version", np.int64(3))
+        f.attrs.modify("schema_version", np.int64(SCHEMA_VERSION + 1))
     return {
         "missing": (d / "does_not_exist.h5", "no such file"),
         "text": (text, "not an HDF5 file"),

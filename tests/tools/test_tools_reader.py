@@ -35,6 +35,12 @@ def test_reader_knows_which_datasets_are_new_in_version_2():
     assert since_2 and set(va.SINCE_2) == since_2, sorted(set(va.SINCE_2) ^ since_2)
 
 
+def test_reader_knows_which_datasets_are_new_in_version_3():
+    text = (ROOT / "src" / "archive" / "schema.cpp").read_text()
+    since_3 = set(re.findall(r'\{"([a-z_]+/[A-Za-z_]+)",[^{}]*?, 3\}', text, re.S))
+    assert since_3 and set(va.SINCE_3) == since_3, sorted(set(va.SINCE_3) ^ since_3)
+
+
 def test_archive_md_documents_every_dataset():
     doc = (ROOT / "docs" / "ARCHIVE.md").read_text()
     missing = [n for n in schema_cpp() if f"`{n}`" not in doc and f"`{n.split('/')[1]}`" not in doc]
@@ -45,7 +51,7 @@ def test_archive_md_documents_every_dataset():
 
 def test_open_campaign_archive(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
-        assert a.format == "vibrobed-archive" and a.schema_version == 2
+        assert a.format == "vibrobed-archive" and a.schema_version == va.SCHEMA_VERSION
         assert a.campaign_name == "toolstest"
         assert a.axes == ["drive.gamma", "tube.dc"]
         assert (a.n_cases, a.grid_points, a.replicas) == (CAMPAIGN_CASES, CAMPAIGN_GRID, 2)
@@ -109,8 +115,12 @@ def test_stored_aggregates_agree_with_case_rows(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
         stored, computed = a.stored_aggregates(), a.compute_aggregates()
         assert stored is not None and a.aggregates()["source"] == "archive"
-        for k in ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem"):
+        for k in ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem") + va.LIMIT_AGGREGATES:
             np.testing.assert_allclose(stored[k], computed[k], rtol=1e-12, equal_nan=True, err_msg=k)
+        # The noise floor is measured (schema 3): positive, below I's walk bound, and I - floor per grid point.
+        floor = a.case("I_noise_floor")
+        assert np.all(floor > 0) and np.all(a.case("I_noise_walk") > floor)
+        assert np.all(np.isfinite(stored["I_excess_sem"]))
         for k in ("delta_z_n", "I_n", "done", "failed"):
             np.testing.assert_array_equal(stored[k], computed[k], err_msg=k)
         np.testing.assert_array_equal(stored["done"], 2)

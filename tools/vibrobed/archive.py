@@ -30,7 +30,7 @@ except ImportError:  # pragma: no cover
     tomllib = None
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 PENDING, RUNNING, DONE, FAILED, RESERVED = 0, 1, 2, 3, 4
 STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed", RESERVED: "reserved"}
@@ -141,6 +141,9 @@ SCHEMA = {
     "cases/I_period_drift_z": ("cases", "1"),
     "cases/I_period_halves_diff": ("cases", "grains"),
     "cases/I_period_transient": ("cases", "periods"),
+    "cases/I_noise_floor": ("cases", "grains"),
+    "cases/I_noise_sd": ("cases", "grains"),
+    "cases/I_noise_walk": ("cases", "grains"),
     "cases/stationarity_flags": ("cases", "bits"),
     "cases/flow_jx": ("cases,flow_nz,flow_nx", "grains"),
     "cases/flow_jz": ("cases,flow_nz,flow_nx", "grains"),
@@ -154,6 +157,8 @@ SCHEMA = {
     "cases/mean_tunnelling": ("cases", "ring discs"),
     "cases/max_below_bottom": ("cases", "sub-particles"),
     "cases/max_folded_grains": ("cases", "grains"),
+    "cases/folded_fraction": ("cases", "1"),
+    "cases/containment_per_period": ("cases", "sub-particle steps/period"),
     "cases/energy_residual": ("cases", "1"),
     "cases/neighbour_builds": ("cases", "1"),
     "cases/profile_s": ("cases,8", "s"),
@@ -172,6 +177,11 @@ SCHEMA = {
     "aggregates/I_sd": ("grid_points", "grains"),
     "aggregates/I_sem": ("grid_points", "grains"),
     "aggregates/I_n": ("grid_points", "1"),
+    "aggregates/I_noise_floor_mean": ("grid_points", "grains"),
+    "aggregates/I_excess_mean": ("grid_points", "grains"),
+    "aggregates/I_excess_sem": ("grid_points", "grains"),
+    "aggregates/folded_fraction_mean": ("grid_points", "1"),
+    "aggregates/containment_per_period_mean": ("grid_points", "sub-particle steps/period"),
     "aggregates/done": ("grid_points", "1"),
     "aggregates/failed": ("grid_points", "1"),
     "aggregates/requested": ("grid_points", "1"),
@@ -219,6 +229,10 @@ SINCE_2 = tuple(k for k in SCHEMA if k.startswith(("adaptive/", "aggregates/requ
                                                    "aggregates/I_halves_p", "aggregates/memory", "aggregates/flags",
                                                    "cases/modified", "cases/stationarity_flags")) or
                 k.endswith(("_inefficiency", "_drift_z", "_halves_diff", "_transient", "I_period_sem")))
+# New in schema version 3 (since = 3): the noise floor of I and the model-limit monitors.
+SINCE_3 = ("cases/I_noise_floor", "cases/I_noise_sd", "cases/I_noise_walk", "cases/folded_fraction",
+           "cases/containment_per_period", "aggregates/I_noise_floor_mean", "aggregates/I_excess_mean",
+           "aggregates/I_excess_sem", "aggregates/folded_fraction_mean", "aggregates/containment_per_period_mean")
 # Only in adaptive campaigns (attribute adaptive_rounds > 0).
 ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
@@ -226,6 +240,26 @@ PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
 AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
+
+
+# Schema-3 aggregates: I against its noise floor (docs/STATISTICS.md 5) and the model limits.
+LIMIT_AGGREGATES = ("I_noise_floor_mean", "I_excess_mean", "I_excess_sem", "folded_fraction_mean",
+                    "containment_per_period_mean")
+
+
+def _finite_mean(v: np.ndarray) -> float:
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if v.size else math.nan
+
+
+def _noise_and_limits(out: dict, g: int, flux, floor, folded, contained) -> None:
+    """Like ComputeAggregates(): mean floor, mean and sem over replicas of I - floor, mean limits."""
+    excess = (flux - floor)[np.isfinite(flux - floor)]
+    out["I_noise_floor_mean"][g] = _finite_mean(floor)
+    out["I_excess_mean"][g] = excess.mean() if excess.size else math.nan
+    out["I_excess_sem"][g] = excess.std(ddof=1) / math.sqrt(excess.size) if excess.size >= 2 else math.nan
+    out["folded_fraction_mean"][g] = _finite_mean(folded)
+    out["containment_per_period_mean"][g] = _finite_mean(contained)
 
 
 class ArchiveError(Exception):
@@ -496,7 +530,7 @@ class Archive:
                 raise ArchiveError(f"'{self.path}' has no snapshots (snapshot_frames = {self.snapshot_frames})")
             if name in ADAPTIVE_DATASETS:
                 raise ArchiveError(f"'{self.path}' is not an adaptive campaign (no /adaptive decisions)")
-            if name in SINCE_2 and self.schema_version < 2:
+            if (name in SINCE_2 and self.schema_version < 2) or (name in SINCE_3 and self.schema_version < 3):
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
@@ -619,7 +653,7 @@ class Archive:
         ComputeAggregates() in src/archive/aggregates.cpp (docs/STATISTICS.md 2)."""
         G = self.grid_points
         f64 = ("delta_z_mean", "delta_z_sd", "delta_z_sem", "I_mean", "I_sd", "I_sem", "failure_fraction",
-               "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p")
+               "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p") + LIMIT_AGGREGATES
         out = {k: np.full(G, np.nan) for k in f64}
         for k in ("delta_z_n", "I_n", "done", "failed", "requested", "nonstationary", "flags"):
             out[k] = np.zeros(G, dtype=int)
@@ -631,6 +665,8 @@ class Archive:
         flags = np.nan_to_num(self.case("stationarity_flags")).astype(int)
         modified = np.nan_to_num(self.case("modified")).astype(int) if self.schema_version >= 2 else \
             np.zeros(self.n_cases, dtype=int)
+        floor, folded = self.case("I_noise_floor"), self.case("folded_fraction")
+        contained = self.case("containment_per_period")
         for g in range(G):
             mine = gi == g
             out["done"][g] = np.count_nonzero(mine & (s == DONE))
@@ -648,6 +684,7 @@ class Archive:
                     out[f"{name}_sd"][g] = v.std(ddof=1)
                     out[f"{name}_sem"][g] = out[f"{name}_sd"][g] / math.sqrt(v.size)
                 out[f"{name}_halves_p"][g] = _mean_is_zero_p(halves[name][sel])
+            _noise_and_limits(out, g, flux[sel], floor[sel], folded[sel], contained[sel])
             total = out["done"][g] + out["failed"][g]
             if total:
                 out["failure_fraction"][g] = out["failed"][g] / total
@@ -672,7 +709,7 @@ class Archive:
         None if they were never written (done = -1, the fill value)."""
         names = ("delta_z_mean", "delta_z_sd", "delta_z_sem", "delta_z_n", "I_mean", "I_sd", "I_sem", "I_n",
                  "done", "failed", "requested", "failure_fraction", "nonstationary", "delta_z_halves_p", "I_halves_p",
-                 "memory_slope", "memory_slope_se", "memory_p", "flags")
+                 "memory_slope", "memory_slope_se", "memory_p", "flags") + LIMIT_AGGREGATES
         out = {k: np.asarray(self.read("aggregates/" + k)) for k in names}
         if out["done"].size and np.any(out["done"] < 0):
             return None

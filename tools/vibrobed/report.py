@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import html
+import math
 import os
 import sys
 import time
@@ -60,6 +61,17 @@ def table(header: list[str], rows: list[list], left: set[int] = frozenset()) -> 
                                     for k, v in enumerate(row)) + "</tr>")
     out.append("</table>")
     return "\n".join(out)
+
+
+def noise_cells(agg: dict, g: int) -> list[str]:
+    """I above its noise floor (docs/STATISTICS.md 5) and the model limits of grid point g."""
+    floor, excess, sem = agg["I_noise_floor_mean"][g], agg["I_excess_mean"][g], agg["I_excess_sem"][g]
+    if not np.isfinite(floor):
+        return ["–", "–", "–", "–"]
+    mark = " *" if np.isfinite(sem) and excess > 2 * sem else ""
+    ratio = agg["I_mean"][g] / floor if floor > 0 else math.nan
+    return [va.format_mean_sem(excess, sem, int(agg["I_n"][g]), digits=3) + mark, va.format_number(ratio, 3),
+            f"{100 * agg['folded_fraction_mean'][g]:.2f} %", va.format_number(agg["containment_per_period_mean"][g], 3)]
 
 
 def quality_notes(a: va.Archive) -> list[tuple[str, str]]:
@@ -226,7 +238,8 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
     header = ["grid"] + [va.AXIS_LABELS.get(k, k) for k in a.axes]
     if not a.axes:
         header += ["Γ", "ω", "Dc"]
-    header += ["Δz mean ± sem (n)", "I mean ± sem (n)", "done/failed", "failure fraction", "non-stationary",
+    header += ["Δz mean ± sem (n)", "I mean ± sem (n)", "I − noise floor ± sem", "I / floor", "folded",
+               "containment / period", "done/failed", "failure fraction", "non-stationary",
                "halves p (Δz)", "halves p (I)", "memory slope ± se (p)", "flags"]
     decisions = a.adaptive_decisions()
     if decisions is not None:
@@ -242,6 +255,7 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
         row = [g] + vals + [
             va.format_mean_sem(agg["delta_z_mean"][g], agg["delta_z_sem"][g], int(agg["delta_z_n"][g])),
             va.format_mean_sem(agg["I_mean"][g], agg["I_sem"][g], int(agg["I_n"][g]), digits=4),
+            *noise_cells(agg, g),
             f"{int(agg['done'][g])}/{int(agg['failed'][g])} of {int(agg['requested'][g])}",
             va.format_number(agg["failure_fraction"][g], 2), int(agg["nonstationary"][g]),
             va.format_number(agg["delta_z_halves_p"][g], 2), va.format_number(agg["I_halves_p"][g], 2), memory,
