@@ -134,6 +134,29 @@ TEST(FlowTrackerNoise, RattlingGrainHasNoFloorButAWalkBound) {
   EXPECT_DOUBLE_EQ(nf.walk, WalkMeanAbs(400));
 }
 
+// The bed's 2T motion: a grain pushed over a face in one period and back in the
+// next. Single periods would see a net of +-1 every period (a floor of
+// sqrt(2 P / pi)); the tracker's blocks of two periods see none.
+TEST(FlowTrackerNoise, PeriodDoublingIsNotNoise) {
+  FlowTracker t(Grid());
+  std::vector<double> x{29.0}, z{40.0};
+  t.Begin(x, z);
+  for (int p = 0; p < 20; ++p) {
+    x[0] = p % 2 == 0 ? 31.0 : 29.0;
+    t.Track(x, z);
+    t.Strobe(x, z);
+  }
+  ASSERT_EQ(FlowTracker::kFloorBlockPeriods, 2u);
+  const NoiseFloor nf = t.EstimateFloor();
+  EXPECT_EQ(t.I(), 0.0);
+  EXPECT_EQ(nf.floor, 0.0);
+  // An odd window: the last period is a block of its own, and now the floor sees it.
+  x[0] = 31.0;
+  t.Track(x, z);
+  t.Strobe(x, z);
+  EXPECT_GT(t.EstimateFloor().floor, 0.0);
+}
+
 // A grain going once round a 2 x 2 block of cells every period: I = 4 faces x
 // periods, and the floor is 0 (the same net every period).
 TEST(FlowTrackerNoise, SteadyLoopIsAllSignal) {

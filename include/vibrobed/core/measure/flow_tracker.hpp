@@ -39,7 +39,11 @@ class FlowTracker {
   double I() const;
   const std::vector<double>& I_per_period() const { return period_I_; }
   const std::vector<double>& gross_per_period() const { return period_gross_; }
-  // I's floor from the closed periods' per-face nets and the gross crossings (noise_floor.hpp).
+  // I's floor from the per-face nets of blocks of kFloorBlockPeriods closed periods and
+  // the gross crossings (noise_floor.hpp). Blocks of 2: at Gamma 5-7 the bed moves with
+  // period 2T, so a face's nets of consecutive periods are anti-correlated (a grain
+  // over in one period and back in the next) and single periods would overstate the noise.
+  static constexpr std::size_t kFloorBlockPeriods = 2;
   NoiseFloor EstimateFloor() const;
   // Per cell [j * nx + i]: J = ((F_left + F_right) / 2, (F_bottom + F_top) / 2).
   void FlowField(std::vector<double>& jx, std::vector<double>& jz) const;
@@ -50,6 +54,7 @@ class FlowTracker {
  private:
   void CellOf(double x, double z, int& i, int& j) const;
   void Cross(int g, int i, int j);
+  void CloseFloorBlock();
   static void VesselFrameCentres(const World& world, std::vector<double>& x, std::vector<double>& z);
 
   double cell_;
@@ -61,7 +66,9 @@ class FlowTracker {
   // Per face, vertical faces first: gross crossings, and the sum and sum of squares
   // of the per-period nets over the closed periods.
   std::vector<long> face_gross_;
-  std::vector<double> face_net_sum_, face_net_sum_sq_;
+  std::vector<double> face_net_sum_, face_net_sum_sq_;  // over closed blocks
+  std::vector<long> block_net_;                         // the open block
+  int floor_blocks_ = 0;
   std::vector<double> period_I_, period_gross_;
   std::vector<double> strobe_x_, strobe_z_;
   std::vector<double> disp_x_, disp_z_;
