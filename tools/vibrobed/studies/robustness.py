@@ -1,0 +1,221 @@
+"""docs/ROBUSTNESS.md from stiffness-study archives: which conclusions of the
+soft 1995 model survive stiffer grains, whether I is above its noise floor,
+where the soft model stops being granular, and what stiffness costs.
+
+    mpirun -n 3 build/src/app/vibrobed sweep campaigns/stiffness_quick.toml --out sq.h5
+    mpirun -n 3 build/src/app/vibrobed sweep campaigns/stiffness_quick_g7.toml --out sq7.h5
+    python3 -m vibrobed.studies.robustness sq.h5 sq7.h5 --doc docs/ROBUSTNESS.md --figures docs/figures
+
+Error bars are sem over replicas (docs/STATISTICS.md 2); the noise floor is
+docs/STATISTICS.md 5; the stiffness mapping is docs/MODEL.md §2.1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+from .. import archive as va
+from . import robustness_figures as figs
+from .robustness_data import CC_REST, CV_REST, Group, load, paper_grid_cost, points, scales, trends, verdict
+
+# A referee's thresholds for "granular" (docs/ROBUSTNESS.md §3), stated in the text.
+MAX_OVERLAP_FRACTION = 0.10  # largest centre–wall overlap / contact distance
+MAX_FOLDED = 0.001           # mean fraction of grains folded
+MAX_HELD = 1.0               # mean sub-particles held by the side backstops
+# The paper campaign's replica range (campaigns/maeno1995.toml, adaptive).
+PAPER_REPLICAS = (8, 16)
+FULL_REPLICAS, FULL_WINDOW = 8, 60  # campaigns/stiffness.toml
+
+
+def fmt(mean: float, sem: float, digits: int = 3) -> str:
+    return va.format_mean_sem(mean, sem, None, digits=digits)
+
+
+def num(v: float, digits: int = 3) -> str:
+    return va.format_number(v, digits) if math.isfinite(v) else "–"
+
+
+def table(header: list[str], rows: list[list]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines + [""]
+
+
+def point_label(g: Group) -> str:
+    return f"Γ {g.gamma:g}, ω {g.omega:g}, Dc {g.dc:g}"
+
+
+def above_noise(g: Group) -> bool:
+    m, e, n = g.stat("excess")
+    return n >= 2 and math.isfinite(e) and m > 2 * e and g.pooled_noise_z() > 3
+
+
+def what_was_run(runs: list[dict], groups: list[Group]) -> tuple[list[str], bool]:
+    reduced = any(r["replicas"] < FULL_REPLICAS or r["window"] < FULL_WINDOW for r in runs)
+    rows = [[f"`{os.path.basename(r['path'])}`", r["campaign"], r["cases"], f"{r['done']}/{r['failed']}",
+             r["replicas"], num(r["periods"]), num(r["window"]), f"{r['wall_s'] / 60:.1f}"] for r in runs]
+    out = ["## What was run", ""]
+    out += table(["archive", "campaign", "cases", "done/failed", "replicas", "periods", "window", "worker min"], rows)
+    s = ", ".join(f"{v:g}" for v in scales(groups))
+    pts = "; ".join(f"Γ {p[0]:g}, ω {p[1]:g}, Dc {p[2]:g}" for p in points(groups))
+    out += [f"Stiffness scales s ∈ {{{s}}} at {len(points(groups))} points of the paper grid ({pts}), the "
+            "shipped paper scene (`campaigns/scenes/maeno1995.toml`) otherwise, with the campaigns' overrides:", ""]
+    for r in runs:
+        keys = ", ".join(f"`{k} = {v}`" for k, v in r["set"].items()) or "none"
+        out.append(f"- `{r['campaign']}`: {keys}")
+    if reduced:
+        out += ["", f"**This is a reduced study.** The full design is `campaigns/stiffness.toml` ({FULL_REPLICAS} "
+                f"replicas, {FULL_WINDOW}-period windows at Γ {{5, 7}} × ω {{3, 5}} × Dc {{30, 18}}); what ran "
+                "here had to fit a 25-minute budget on 2 shared cores. With so few replicas and short windows an "
+                "error bar is itself uncertain by tens of per cent: read every \"not significant\" below as "
+                "*inconclusive*, not as *no effect*."]
+    return out + [""], reduced
+
+
+def noise_section(groups: list[Group]) -> list[str]:
+    out = ["## 1. Is I above its noise floor?", "",
+           "I = Σ over faces |net crossings| is positive without any flow; `I_noise_floor` is what I would be if "
+           "every face's nets over blocks of two periods had random signs (docs/STATISTICS.md §5). *pooled z* = Σ(I − floor) / "
+           "√Σ sd² over the replicas (sd: the randomised-sign spread of each case); a group is **above noise** "
+           "when I − floor > 2 sem over replicas and pooled z > 3.", ""]
+    rows = []
+    for g in groups:
+        if not g.n:
+            continue
+        rows.append([point_label(g), f"{g.s:g}", g.n, fmt(*g.stat("I")[:2]), num(g.mean("I_noise_floor"), 4),
+                     fmt(*g.stat("excess")[:2]), fmt(*g.stat("ratio")[:2]), num(g.pooled_noise_z(), 3),
+                     num(g.mean("I_noise_walk"), 3), "**yes**" if above_noise(g) else "no"])
+    out += table(["point", "s", "n", "I ± sem", "floor", "I − floor ± sem", "I / floor", "pooled z", "walk bound",
+                  "above noise"], rows)
+    yes = [g for g in groups if g.n and above_noise(g)]
+    ones = [g for g in groups if g.n and g.s == min(scales(groups))]
+    out += [f"Above noise: {len(yes)} of {sum(1 for g in groups if g.n)} groups; at s = 1: "
+            + (", ".join(point_label(g) for g in ones if above_noise(g)) or "none") + ". "
+            "The walk bound (every gross crossing an independent step) lies far above I: the gross crossings "
+            "are mostly grains rattling on a face within a period, which is why the floor is built from the "
+            "block nets instead.", ""]
+    return out
+
+
+def trends_section(groups: list[Group]) -> list[str]:
+    out = ["## 2. Do the paper's trends survive stiffer grains?", "",
+           "Each trend is a difference of two grid points at the same s, ± √(sem² + sem²); the verdict compares "
+           "it with s = 1 (\"holds\": same sign and more than 2 errors from 0).", ""]
+    cs = trends(groups)
+    s0 = min(scales(groups)) if groups else 1.0
+    ref = {c.name: c for c in cs if c.s == s0}
+    rows = [[c.name, f"{c.s:g}", fmt(c.value, c.error), num(c.z, 2), verdict(ref.get(c.name), c)] for c in cs]
+    out += table(["trend", "s", "value ± error", "z", "verdict"], rows)
+    return out
+
+
+def granular(g: Group) -> bool:
+    return (g.max("overlap_cv") < MAX_OVERLAP_FRACTION * CV_REST and g.mean("folded_fraction") < MAX_FOLDED
+            and g.mean("contained_mean") < MAX_HELD and g.n_failed == 0)
+
+
+def limits_section(groups: list[Group]) -> list[str]:
+    out = ["## 3. Where the soft model stops being granular", "",
+           f"A referee's thresholds, stated here so that a user can pick s knowingly: the largest centre–wall "
+           f"overlap below {MAX_OVERLAP_FRACTION:.0%} of the contact distance ({CV_REST}), fewer than "
+           f"{MAX_FOLDED:.1%} of the grains folded (a ring diagonal shorter than Rc + Rr), the side backstops "
+           f"(containment, a deviation from the paper) holding fewer than {MAX_HELD:g} sub-particle on average, "
+           "and no failed replica. Overlaps are maxima over the replicas' whole runs (pre-shake included), the "
+           "rest means over replicas.", ""]
+    rows = []
+    for g in groups:
+        if not g.n and not g.n_failed:
+            continue
+        rows.append([point_label(g), f"{g.s:g}", f"{g.n}/{g.n_failed}", num(g.max("overlap_cv"), 3),
+                     num(g.max("overlap_cc") / CC_REST, 2), num(g.max("max_spring_strain"), 2),
+                     f"{100 * g.mean('folded_fraction'):.2f}", num(g.max("max_folded_grains"), 3),
+                     num(g.mean("containment_per_period"), 4), num(g.mean("contained_mean"), 2),
+                     num(g.max("max_grains_outside"), 2), "yes" if granular(g) else "**no**"])
+    out += table(["point", "s", "done/failed", "max c–v overlap", "max c–c overlap / 6", "max spring strain",
+                  "folded %", "max folded", "containment / period", "held (mean)", "max outside", "granular"],
+                 rows)
+    for p in points(groups):
+        mine = [g for g in groups if (g.gamma, g.omega, g.dc) == p and g.n]
+        ok = [g.s for g in mine if granular(g)]
+        out.append(f"- Γ {p[0]:g}, ω {p[1]:g}, Dc {p[2]:g}: granular by these thresholds at s ∈ "
+                   f"{{{', '.join(f'{v:g}' for v in ok)}}}" if ok else
+                   f"- Γ {p[0]:g}, ω {p[1]:g}, Dc {p[2]:g}: not granular by these thresholds at any s run")
+    return out + [""]
+
+
+def cost_section(groups: list[Group]) -> list[str]:
+    out = ["## 4. What stiffness costs", "",
+           "A case at s takes √s times the steps of s = 1 (docs/MODEL.md §2.1). Times are wall seconds of one "
+           "worker, measured on a 2-core machine shared with a running campaign and other builds: they are upper "
+           "bounds, the ratios are the honest part. The paper grid (`campaigns/maeno1995.toml`: 27 points × "
+           "tube / no tube, 80 periods, 8–16 adaptive replicas) is extrapolated from the measured time per step "
+           "and settling steps at each s.", ""]
+    s0 = min(scales(groups)) if groups else 1.0
+    base = [g.mean("wall_s") for g in groups if g.s == s0 and g.n]
+    base_wall = sum(base) / len(base) if base else math.nan
+    rows = []
+    for s in scales(groups):
+        mine = [g for g in groups if g.s == s and g.n]
+        if not mine:
+            continue
+        wall = sum(g.mean("wall_s") for g in mine) / len(mine)
+        spp = [g.mean("steps_per_period") for g in mine if g.omega == 3.0]
+        dts = [g.mean("dt") for g in mine if g.omega == 3.0]
+        lo, hi = (paper_grid_cost(groups, s, r) / 3600 for r in PAPER_REPLICAS)
+        rows.append([f"{s:g}", num(spp[0], 5) if spp else "–", num(dts[0], 3) if dts else "–", f"{wall:.0f}",
+                     num(wall / base_wall, 3), num(math.sqrt(s / s0), 3), f"{lo:.0f}–{hi:.0f}"])
+    out += table(["s", "steps / period (ω 3)", "dt (ω 3)", "wall s / case (this study)", "× s = 1", "√s",
+                  "paper grid, core-hours"], rows)
+    return out
+
+
+def write(paths: list[str], doc: Path, fig_dir: Path) -> None:
+    groups, runs = load(paths)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    rel = os.path.relpath(fig_dir, doc.parent)
+    pictures = [figs.observables(groups, fig_dir), figs.limits(groups, fig_dir), figs.cost(groups, fig_dir)]
+    lines = ["# Robustness: stiffness, the noise floor of I, and the model's limits", "",
+             "<!-- Written by `python3 -m vibrobed.studies.robustness` (tools/vibrobed/studies/robustness.py) from "
+             "the archives named below; rerun it rather than editing the numbers. -->", "",
+             "The paper's grains are very soft (k/m = 600 for grains 6 across): centre discs sink deep into wall "
+             "discs, a few grains fold, and grains would leave through the side walls without the containment "
+             "backstops. `contact.stiffness_scale` = s multiplies every stiffness by s and every dashpot by √s "
+             "(same restitution, contact time / √s) and divides the step by √s (docs/MODEL.md §2.1). This page "
+             "asks which conclusions survive as s grows, whether the convection strength I is above its own "
+             "noise, where the soft model stops being granular, and what stiffness costs.", ""]
+    run_lines, _ = what_was_run(runs, groups)
+    lines += run_lines
+    lines += noise_section(groups)
+    lines += [f"![observables]({rel}/{pictures[0].name})", ""]
+    lines += trends_section(groups)
+    lines += limits_section(groups)
+    lines += [f"![limits]({rel}/{pictures[1].name})", ""]
+    lines += cost_section(groups)
+    lines += [f"![cost]({rel}/{pictures[2].name})", ""]
+    notes = doc.parent / "robustness_notes.md"
+    if notes.exists():
+        lines += [notes.read_text().rstrip(), ""]
+    doc.write_text("\n".join(lines))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.robustness", description=__doc__.split("\n\n")[0])
+    p.add_argument("archives", nargs="+", help="archives of campaigns/stiffness*.toml")
+    p.add_argument("--doc", type=Path, default=Path("docs/ROBUSTNESS.md"), help="the page to write")
+    p.add_argument("--figures", type=Path, default=Path("docs/figures"), help="the figure directory")
+    args = p.parse_args(argv)
+    try:
+        write(args.archives, args.doc, args.figures)
+    except va.ArchiveError as e:
+        print(f"robustness: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.doc} and its figures in {args.figures}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
