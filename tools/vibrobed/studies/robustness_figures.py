@@ -41,6 +41,15 @@ def _panel(ax, groups: list[Group], col: str, ylabel: str, scale: float = 1.0, l
     ax.grid(alpha=0.3)
 
 
+def _save(plt, fig, axes, title: str, path: Path) -> Path:
+    axes[0].legend(loc="best")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 def observables(groups: list[Group], out: Path) -> Path:
     plt = setup_matplotlib()
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
@@ -50,13 +59,7 @@ def observables(groups: list[Group], out: Path) -> Path:
     axes[1].axhline(0, color="k", lw=0.5)
     _panel(axes[2], groups, "ratio", "I / noise floor")
     axes[2].axhline(1, color="k", lw=0.5)
-    axes[0].legend(loc="best")
-    fig.suptitle("Observables against stiffness (sem over replicas)")
-    fig.tight_layout()
-    path = out / "robustness_observables.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, axes, "Observables against stiffness (sem over replicas)", out / "robustness_observables.png")
 
 
 def limits(groups: list[Group], out: Path) -> Path:
@@ -66,13 +69,8 @@ def limits(groups: list[Group], out: Path) -> Path:
     _panel(axes[1], groups, "max_spring_strain", "max internal spring strain", use_max=True, log=True)
     _panel(axes[2], groups, "folded_fraction", "folded grains (%)", scale=100.0)
     _panel(axes[3], groups, "contained_mean", "sub-particles held by the backstops")
-    axes[0].legend(loc="best")
-    fig.suptitle("Where the soft model stops being granular (max over replicas; means ± sem)")
-    fig.tight_layout()
-    path = out / "robustness_limits.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, axes, "Where the soft model stops being granular (max over replicas; means ± sem)",
+                 out / "robustness_limits.png")
 
 
 def cost(groups: list[Group], out: Path) -> Path:
