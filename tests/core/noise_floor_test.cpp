@@ -26,10 +26,11 @@ TEST(WalkMeanAbs, SmallWalksByEnumeration) {
 }
 
 TEST(WalkMeanAbs, LargeWalksApproachTheGaussian) {
-  // E|S_n| = sqrt(2n/pi) (1 - 1/(4n) + O(n^-2)) for even n.
+  // E|S_n| = sqrt(2n/pi) (1 - 1/(4n) + O(n^-2)) for even n; lgamma of ~n log n leaves
+  // ~1e-16 n log n of absolute error in the exponent.
   for (long n : {1000L, 100000L, 10000000L}) {
     const double gauss = std::sqrt(2.0 * n / std::numbers::pi);
-    EXPECT_NEAR(WalkMeanAbs(n) / gauss, 1.0 - 1.0 / (4.0 * n), 1.0 / (n * static_cast<double>(n)) + 1e-12);
+    EXPECT_NEAR(WalkMeanAbs(n) / gauss, 1.0 - 1.0 / (4.0 * n), 1.0 / (n * static_cast<double>(n)) + 1e-15 * n * std::log(n));
   }
 }
 

@@ -20,15 +20,17 @@ from pathlib import Path
 
 from .. import archive as va
 from . import robustness_figures as figs
-from .robustness_data import CC_REST, CV_REST, Group, load, paper_grid_cost, points, scales, trends, verdict
+from .robustness_data import (CC_REST, CV_REST, Group, best_throughput, load, paper_case_steps, paper_grid_cost, points,
+                              scales, trends, verdict)
 
 # A referee's thresholds for "granular" (docs/ROBUSTNESS.md §3), stated in the text.
-MAX_OVERLAP_FRACTION = 0.10  # largest centre–wall overlap / contact distance
+MAX_OVERLAP_FRACTION = 0.10  # largest grain–grain (centre–centre) overlap / contact distance
 MAX_FOLDED = 0.001           # mean fraction of grains folded
 MAX_HELD = 1.0               # mean sub-particles held by the side backstops
 # The paper campaign's replica range (campaigns/maeno1995.toml, adaptive).
 PAPER_REPLICAS = (8, 16)
 FULL_REPLICAS, FULL_WINDOW = 8, 60  # campaigns/stiffness.toml
+NOMINAL_RATE = 50e6  # sub-particle steps/s of one unloaded worker (docs/PERFORMANCE.md)
 
 
 def fmt(mean: float, sem: float, digits: int = 3) -> str:
@@ -114,14 +116,15 @@ def trends_section(groups: list[Group]) -> list[str]:
 
 
 def granular(g: Group) -> bool:
-    return (g.max("overlap_cv") < MAX_OVERLAP_FRACTION * CV_REST and g.mean("folded_fraction") < MAX_FOLDED
+    return (g.max("overlap_cc") < MAX_OVERLAP_FRACTION * CC_REST and g.mean("folded_fraction") < MAX_FOLDED
             and g.mean("contained_mean") < MAX_HELD and g.n_failed == 0)
 
 
 def limits_section(groups: list[Group]) -> list[str]:
     out = ["## 3. Where the soft model stops being granular", "",
-           f"A referee's thresholds, stated here so that a user can pick s knowingly: the largest centre–wall "
-           f"overlap below {MAX_OVERLAP_FRACTION:.0%} of the contact distance ({CV_REST}), fewer than "
+           f"A referee's thresholds, stated here so that a user can pick s knowingly: the largest grain–grain "
+           f"(centre–centre) overlap below {MAX_OVERLAP_FRACTION:.0%} of the contact distance ({CC_REST:g}; the "
+           f"centre–wall overlap, of {CV_REST}, is shown too), fewer than "
            f"{MAX_FOLDED:.1%} of the grains folded (a ring diagonal shorter than Rc + Rr), the side backstops "
            f"(containment, a deviation from the paper) holding fewer than {MAX_HELD:g} sub-particle on average, "
            "and no failed replica. Overlaps are maxima over the replicas' whole runs (pre-shake included), the "
@@ -149,27 +152,26 @@ def limits_section(groups: list[Group]) -> list[str]:
 
 def cost_section(groups: list[Group]) -> list[str]:
     out = ["## 4. What stiffness costs", "",
-           "A case at s takes √s times the steps of s = 1 (docs/MODEL.md §2.1). Times are wall seconds of one "
-           "worker, measured on a 2-core machine shared with a running campaign and other builds: they are upper "
-           "bounds, the ratios are the honest part. The paper grid (`campaigns/maeno1995.toml`: 27 points × "
-           "tube / no tube, 80 periods, 8–16 adaptive replicas) is extrapolated from the measured time per step "
-           "and settling steps at each s.", ""]
-    s0 = min(scales(groups)) if groups else 1.0
-    base = [g.mean("wall_s") for g in groups if g.s == s0 and g.n]
-    base_wall = sum(base) / len(base) if base else math.nan
+           "A case at s takes √s times the steps of s = 1 (docs/MODEL.md §2.1); the cost per step does not "
+           "depend on s (the throughput below is flat within the machine's load). The machine was shared (a "
+           "running paper campaign, other builds; the workers' share varied several-fold), so wall times of "
+           "this study's cases are not a measure; the table uses the steps, which are exact, and the best "
+           "window throughput measured at each s. The paper grid is `campaigns/maeno1995.toml`: 27 points × "
+           "tube / no tube, the shipped preparation, 80 periods, 8–16 adaptive replicas, 1000 sub-particles.", ""]
     rows = []
     for s in scales(groups):
-        mine = [g for g in groups if g.s == s and g.n]
-        if not mine:
-            continue
-        wall = sum(g.mean("wall_s") for g in mine) / len(mine)
-        spp = [g.mean("steps_per_period") for g in mine if g.omega == 3.0]
-        dts = [g.mean("dt") for g in mine if g.omega == 3.0]
+        rate = best_throughput(groups, s)
+        case = paper_case_steps(s) * 1000 / rate
         lo, hi = (paper_grid_cost(groups, s, r) / 3600 for r in PAPER_REPLICAS)
-        rows.append([f"{s:g}", num(spp[0], 5) if spp else "–", num(dts[0], 3) if dts else "–", f"{wall:.0f}",
-                     num(wall / base_wall, 3), num(math.sqrt(s / s0), 3), f"{lo:.0f}–{hi:.0f}"])
-    out += table(["s", "steps / period (ω 3)", "dt (ω 3)", "wall s / case (this study)", "× s = 1", "√s",
-                  "paper grid, core-hours"], rows)
+        wall = [g.mean("wall_s") for g in groups if g.s == s and g.n]
+        nominal = (lo * rate / NOMINAL_RATE, hi * rate / NOMINAL_RATE)
+        rows.append([f"{s:g}", round(2 * math.pi / 3 / (1e-3 / math.sqrt(s))), f"{paper_case_steps(s):,}",
+                     f"{rate / 1e6:.1f} M/s", f"{case:.0f} s", f"{lo:.1f}–{hi:.1f}",
+                     f"{nominal[0]:.1f}–{nominal[1]:.1f}",
+                     f"{sum(wall) / len(wall):.0f}" if wall else "–"])
+    out += table(["s", "steps / period (ω 3)", "steps of a paper case (ω 3)", "best throughput",
+                  "paper case (ω 3)", "paper grid, core-hours",
+                  "at 50 M/s", "wall s / case here (loaded)"], rows)
     return out
 
 

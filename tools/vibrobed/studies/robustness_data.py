@@ -186,21 +186,27 @@ def verdict(reference: Contrast | None, c: Contrast) -> str:
     return "same sign, < 2 errors" if same else "opposite sign, < 2 errors"
 
 
-def paper_grid_cost(groups: list[Group], s: float, replicas: int) -> float:
-    """Core-seconds of the paper campaign (campaigns/maeno1995.toml: Γ × ω × Dc = 3 × 3 × 3, with and
-    without tube, 80 periods after the shipped preparation: 60 time units of settling and a 20-period
-    pre-shake at ω 3) at s, from this study's measured time per step at s."""
-    mine = [g for g in groups if g.s == s and g.n]
-    if not mine:
-        return math.nan
-    step_s = float(np.nanmedian(np.concatenate([g.cols["step_s"] for g in mine])))
-    dt = 1e-3 / math.sqrt(s)  # the scene's run.dt, scaled (docs/MODEL.md §2.1)
+def best_throughput(groups: list[Group], s: float) -> float:
+    """Sub-particle steps per second of the least-loaded case at s (the machine was shared)."""
+    v = [g.max("sub_particle_steps_per_s") for g in groups if g.s == s and g.n]
+    v = [x for x in v if math.isfinite(x)]
+    return max(v) if v else math.nan
 
-    def steps_per_period(omega: float) -> int:
-        return round(2 * math.pi / omega / dt)
 
-    preparation = round(60.0 / dt) + 20 * steps_per_period(3.0)
-    total = 0.0
-    for omega in (3.0, 4.0, 5.0):
-        total += 3 * 3 * 2 * replicas * (preparation + 80 * steps_per_period(omega)) * step_s
-    return total
+def paper_case_steps(s: float, omega: float = 3.0) -> int:
+    """Steps of one case of campaigns/maeno1995.toml at s: 60 time units of settling, a 20-period
+    pre-shake at ω 3 and 80 periods at ω, with the scene's run.dt = 1e-3 divided by √s."""
+    dt = 1e-3 / math.sqrt(s)
+
+    def steps_per_period(w: float) -> int:
+        return round(2 * math.pi / w / dt)
+
+    return round(60.0 / dt) + 20 * steps_per_period(3.0) + 80 * steps_per_period(omega)
+
+
+def paper_grid_cost(groups: list[Group], s: float, replicas: int, sub_particles: int = 1000) -> float:
+    """Core-seconds of the paper campaign (Γ × ω × Dc = 3 × 3 × 3, with and without tube) at s and the
+    best throughput this study measured at s."""
+    rate = best_throughput(groups, s)
+    steps = sum(paper_case_steps(s, omega) for omega in (3.0, 4.0, 5.0)) * 3 * 3 * 2 * replicas
+    return steps * sub_particles / rate
