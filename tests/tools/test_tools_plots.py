@@ -200,6 +200,8 @@ def test_report(described):
     assert "8 of 8 cases done (complete)" in html
     assert html.count("of 2</td>") == 4  # done/failed column, one row per grid point
     assert len(re.findall(r"<td[^>]*>-?[\d.]+ ± [\d.]+ \(n=2\)</td>", html)) == 8  # Δz and I, 4 points
+    assert "I − noise floor ± sem" in html  # docs/STATISTICS.md 5, one cell per grid point
+    assert len(re.findall(r"<td[^>]*>-?[\d.]+ ± [\d.]+( \*)?</td>", html)) == 4
     assert "No case failed." in html
     assert 'name = &quot;toolstest&quot;' in html  # campaign text
     assert re.search(r"<td class=\"l\">([0-9a-f]{40}|unknown)</td>", html)  # git commit

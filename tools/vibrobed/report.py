@@ -70,7 +70,7 @@ def noise_cells(agg: dict, g: int) -> list[str]:
         return ["–", "–", "–", "–"]
     mark = " *" if np.isfinite(sem) and excess > 2 * sem else ""
     ratio = agg["I_mean"][g] / floor if floor > 0 else math.nan
-    return [va.format_mean_sem(excess, sem, int(agg["I_n"][g]), digits=3) + mark, va.format_number(ratio, 3),
+    return [va.format_mean_sem(excess, sem, None, digits=3) + mark, va.format_number(ratio, 3),
             f"{100 * agg['folded_fraction_mean'][g]:.2f} %", va.format_number(agg["containment_per_period_mean"][g], 3)]
 
 
