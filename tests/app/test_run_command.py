@@ -47,7 +47,11 @@ def test_run_json_is_one_line_with_the_summary_keys(one_case):
     assert summary["window_periods"] == 2
     assert math.isfinite(summary["delta_z_mean"]) and math.isfinite(summary["initial_delta_z"])
     assert summary["I"] >= 0 and summary["I_per_period"] == pytest.approx(summary["I"] / 2)
+    # The noise floor of I (docs/STATISTICS.md 5): one 2-period block, so no floor yet, but the walk bound.
+    assert summary["I_noise_floor"] is None and summary["I_excess"] is None
+    assert summary["I_noise_walk"] > 0
     monitors = summary["monitors"]
+    assert 0 <= monitors["folded_fraction"] <= 1 and monitors["containment_per_period"] >= 0
     assert set(monitors["max_overlap"]) == {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"}
     assert {"max_spring_strain", "containment_activations", "max_grains_outside", "neighbour_builds"} <= set(monitors)
 
