@@ -1,11 +1,13 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
 file(GLOB VIBROBED_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vibrobed ${VIBROBED_APP_SOURCES})
 target_include_directories(vibrobed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# toml++: run --out checks that each --set value is a TOML value before storing it in a campaign.
 target_link_libraries(vibrobed PRIVATE vibrobed_campaign CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
-                      spdlog::spdlog)
+                      spdlog::spdlog tomlplusplus::tomlplusplus)
 target_compile_definitions(vibrobed PRIVATE VIBROBED_VERSION="${PROJECT_VERSION}"
                                             VIBROBED_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 

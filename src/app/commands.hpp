@@ -18,5 +18,8 @@ struct RunOptions {
 
 int RunOneCase(const RunOptions& options);
 int PrintStatus(const std::string& archive_path, bool json);
+// vibrobed verify: one line per committed row whose data no longer match its checksum.
+inline constexpr int kExitCorruptRows = 5;
+int VerifyArchive(const std::string& archive_path);
 
 }  // namespace vibrobed::app

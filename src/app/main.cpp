@@ -1,4 +1,4 @@
-// vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, status.
+// vibrobed: vibrated-bed DEM campaigns. Subcommands: run, sweep, resume, rerun, extend, status, verify.
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -165,6 +165,8 @@ int main(int argc, char** argv) {
   rerun_cmd->add_option("archive", archive_path, "campaign archive")->required();
   auto* failed_opt = rerun_cmd->add_flag("--failed", selection.failed, "rerun every failed case");
   auto* case_opt = rerun_cmd->add_option("--case", selection.case_ids, "rerun these case ids");
+  auto* corrupt_opt = rerun_cmd->add_flag(
+      "--corrupt", selection.corrupt, "rerun every committed case whose data no longer match its row checksum");
   auto* where_opt =
       rerun_cmd->add_option("--where", selection.where, "rerun cases matching, e.g. 'gamma==7 && omega==3'");
   rerun_cmd->add_option("--set", selection.set,
@@ -173,6 +175,10 @@ int main(int argc, char** argv) {
   rerun_cmd->add_flag("--allow-physics-change", selection.allow_physics_change,
                       "allow --set of keys that change the physics; the cases are marked modified");
   add_runner_options(rerun_cmd);
+
+  auto* verify_cmd = cli.add_subcommand(
+      "verify", "check every committed case row against its checksum (exit 0 clean, 5 mismatches; no MPI needed)");
+  verify_cmd->add_option("archive", archive_path, "campaign archive")->required();
 
   bool status_json = false;
   auto* status_cmd = cli.add_subcommand("status", "progress, failures and aggregates of an archive (no MPI needed)");
@@ -215,12 +221,13 @@ int main(int argc, char** argv) {
     return app::RunOneCase(run);
   }
   if (status_cmd->parsed()) return app::PrintStatus(archive_path, status_json);
+  if (verify_cmd->parsed()) return app::VerifyArchive(archive_path);
 
   if (sweep_cmd->parsed() && dry_run) {
     return campaign::DryRun(campaign_file, *sweep_out_opt ? std::optional<std::string>(sweep_out) : std::nullopt);
   }
-  if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt) {
-    spdlog::error("rerun needs --failed, --case ID... or --where EXPR");
+  if (rerun_cmd->parsed() && !*failed_opt && !*case_opt && !*where_opt && !*corrupt_opt) {
+    spdlog::error("rerun needs --failed, --case ID..., --where EXPR or --corrupt");
     return campaign::kExitBadInput;
   }
   // The runner reads an empty expression as "no --where"; given explicitly, it is an error.

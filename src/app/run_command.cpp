@@ -1,6 +1,7 @@
 // vibrobed run SCENE: one case from the command line.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <toml++/toml.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -18,9 +19,11 @@
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/archive/xdmf.hpp"
 #include "vibrobed/campaign/build_info.hpp"
+#include "vibrobed/campaign/output_path.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
+#include "vibrobed/scene/campaign_file.hpp"
 #include "vibrobed/scene/scene_file.hpp"
 
 namespace vibrobed::app {
@@ -53,28 +56,98 @@ class ProgressLine {
   std::chrono::steady_clock::time_point last_{};
 };
 
-std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene) {
+// `s` as a TOML basic string: quotes, backslashes and control characters escaped.
+std::string TomlString(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          out += fmt::format("\\u{:04X}", c);
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// The stored campaign of `run --out`: the scene, the overrides and the seed, so
+// that resume and rerun rebuild exactly this case. Each --set value is written
+// as the TOML value it parses as, or else as a quoted string (the bare words
+// --set accepts); the seed the case ran with is campaign.case_seed, the seed of
+// a one-case campaign as given (docs/CAMPAIGNS.md). The text is parsed back
+// before the case runs; a value the campaign refuses as a literal is retried as
+// a string.
+std::string CampaignText(const RunOptions& o, const SceneDef& scene, const std::vector<bool>& as_string) {
   std::string text = fmt::format(
-      "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = \"{}\"\nscene = \"{}\"\n"
-      "replicas = 1\nseed = {}\n",
-      scene.name, fs::absolute(o.scene_file).string(), scene.run.seed);
-  // run.seed is the campaign's seed above: a campaign may not set it in [set].
+      "# written by 'vibrobed run': a campaign of one case\n[campaign]\nname = {}\nscene = {}\n"
+      "replicas = 1\nseed = {}\ncase_seed = {}\n",
+      TomlString(scene.name), TomlString(fs::absolute(o.scene_file).string()), scene.run.seed, scene.run.seed);
   bool set_header = false;
-  for (const auto& kv : o.overrides) {
+  for (std::size_t k = 0; k < o.overrides.size(); ++k) {
+    const std::string& kv = o.overrides[k];
     const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq);
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
     std::string trimmed = key;
     std::erase(trimmed, ' ');
-    if (trimmed == "run.seed") continue;
+    if (trimmed == "run.seed") continue;  // campaign.case_seed above, the value the case ran with
+    bool later = false;  // --set applies in order: the last of a key wins, and TOML allows a key once
+    for (std::size_t j = k + 1; j < o.overrides.size(); ++j) later |= o.overrides[j].substr(0, o.overrides[j].find('=')) == key;
+    if (later) continue;
     if (!set_header) text += "[set]\n";
     set_header = true;
-    text += fmt::format("\"{}\" = {}\n", key, kv.substr(eq + 1));
+    text += fmt::format("{} = {}\n", TomlString(key), as_string[k] ? TomlString(value) : value);
   }
   return text;
 }
 
-void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::string& scene_text, const CaseResult& r,
-                      double start, double end) {
+bool CampaignParses(const std::string& text, const std::string& scene_text) {
+  try {
+    (void)scene::ParseCampaign(text, "run --out campaign", scene_text);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// A --set value that is a TOML value as written ("5", "true", "[1, 2]", "\"x\"").
+bool IsTomlValue(const std::string& value) {
+  if (value.find_first_of("\n\r") != std::string::npos) return false;
+  try {
+    const toml::table t = toml::parse("v = " + value);
+    return t.size() == 1 && t.contains("v");
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string SynthesizedCampaign(const RunOptions& o, const SceneDef& scene, const std::string& scene_text) {
+  std::vector<bool> as_string(o.overrides.size(), false);
+  for (std::size_t k = 0; k < o.overrides.size(); ++k) {
+    const std::string& kv = o.overrides[k];
+    as_string[k] = !IsTomlValue(kv.substr(kv.find('=') + 1));
+  }
+  std::string text = CampaignText(o, scene, as_string);
+  // A literal the scene takes as text (scene.name=2024: --set stores the string "2024").
+  for (std::size_t k = 0; k < o.overrides.size() && !CampaignParses(text, scene_text); ++k) {
+    if (as_string[k]) continue;
+    as_string[k] = true;
+    std::string retry = CampaignText(o, scene, as_string);
+    if (CampaignParses(retry, scene_text)) return retry;
+    as_string[k] = false;
+  }
+  return text;
+}
+
+void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::string& scene_text,
+                      const std::string& campaign_text, const CaseResult& r, double start, double end) {
   archive::Layout layout;
   layout.cases = 1;
   layout.grid_points = 1;
@@ -87,7 +160,7 @@ void WriteCaseArchive(const RunOptions& o, const SceneDef& scene, const std::str
   layout.sub_particles = r.snapshots.empty() ? 0 : static_cast<std::int64_t>(r.snapshots.front().x.size());
   layout.attempt_capacity = 4;
   const campaign::BuildInfo build = campaign::CurrentBuildInfo(true);
-  archive::Provenance prov{scene.name,        SynthesizedCampaign(o, scene),
+  archive::Provenance prov{scene.name,        campaign_text,
                            scene_text,        build.git_commit,
                            build.git_dirty,   build.compiler,
                            build.mpi_version, build.hdf5_version,
@@ -157,9 +230,20 @@ int RunOneCase(const RunOptions& o) {
     spdlog::error("{}", e.what());
     return campaign::kExitBadInput;
   }
+  std::string campaign_text;
   if (o.out) {
+    // Every check of the output before the case runs: a case is never computed to be thrown away.
+    if (const std::string problem = campaign::CheckOutputPath(*o.out); !problem.empty()) {
+      spdlog::error("{}", Shown(problem));
+      return campaign::kExitBadInput;
+    }
     std::error_code ec;
     const fs::path out(*o.out);
+    if (fs::symlink_status(*o.out + ".partial", ec).type() != fs::file_type::not_found) {
+      spdlog::error("'{}.partial' exists (left by an interrupted 'vibrobed run --out'?): remove it first",
+                    Shown(*o.out));
+      return campaign::kExitBadInput;
+    }
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (fs::exists(out, ec)) {
       spdlog::error("output '{}' already exists; remove it or choose another --out", Shown(*o.out));
@@ -179,6 +263,15 @@ int RunOneCase(const RunOptions& o) {
       return campaign::kExitBadInput;
     }
   }
+  if (o.out) {
+    campaign_text = SynthesizedCampaign(o, scene, scene_text);
+    try {
+      (void)scene::ParseCampaign(campaign_text, *o.out + ":/provenance/campaign_text", scene_text);
+    } catch (const scene::InputError& e) {
+      spdlog::error("--out: the case cannot be stored as a campaign: {}", Shown(e.what()));
+      return campaign::kExitBadInput;
+    }
+  }
   ProgressLine progress;
   CaseHooks hooks;
   hooks.progress = [&](std::string_view stage, double f) { progress.Update(stage, f); };
@@ -189,7 +282,7 @@ int RunOneCase(const RunOptions& o) {
   if (o.out) {
     boost::mpi::environment env(boost::mpi::threading::single, false);
     try {
-      WriteCaseArchive(o, scene, scene_text, r, start, end);
+      WriteCaseArchive(o, scene, scene_text, campaign_text, r, start, end);
     } catch (const std::exception& e) {
       spdlog::error("writing '{}' failed: {}", Shown(*o.out), Shown(e.what()));
       std::error_code ec;

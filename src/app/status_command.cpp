@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "json_summary.hpp"
+#include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
@@ -88,11 +89,23 @@ struct LastDecision {
   archive::AdaptiveDecision decision;
 };
 
+// Committed rows whose checksum no longer matches, on stderr (status still reports).
+void WarnCorruptRows(const archive::Archive& a) {
+  const std::vector<std::int64_t> bad = a.CorruptRows();
+  if (bad.empty()) return;
+  std::string ids;
+  for (std::size_t k = 0; k < bad.size() && k < 20; ++k) ids += (k ? " " : "") + std::to_string(bad[k]);
+  spdlog::warn("warning: {} case row(s) of '{}' no longer match their checksum (case {}{}): see 'vibrobed verify', "
+               "recompute with 'vibrobed rerun --corrupt'",
+               bad.size(), Shown(a.path()), ids, bad.size() > 20 ? " ..." : "");
+}
+
 }  // namespace
 
 int PrintStatus(const std::string& path, bool json) {
   try {
     const archive::Archive a = archive::Archive::OpenReadOnly(path);
+    WarnCorruptRows(a);
     const archive::Layout& l = a.layout();
     const archive::CaseSummary s = a.ReadSummary();
     // From the case rows, not /aggregates: an interrupted campaign has none yet.

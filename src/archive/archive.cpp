@@ -2,6 +2,7 @@
 #include "vibrobed/archive/archive.hpp"
 
 #include <hdf5.h>  // the parallel build: H5Pset_fapl_mpio, H5Pset_dxpl_mpio
+#include <sys/stat.h>
 
 #include <memory>
 #include <string>
@@ -60,28 +61,50 @@ void Archive::ReadLayout() {
     throw ArchiveError("'" + path_ + "' is an HDF5 file but not a vibrobed archive (no 'format' attribute)");
   }
   if (format != kFormatName) throw ArchiveError("'" + path_ + "' is not a vibrobed archive (format '" + format + "')");
-  const std::int64_t version = ReadIntAttribute(f, "schema_version");
+  std::int64_t version = 0;
+  try {
+    version = ReadIntAttribute(f, "schema_version");
+  } catch (const ArchiveError& e) {
+    throw ArchiveError("'" + path_ + "' is corrupt: " + e.what());
+  }
   if (version > kSchemaVersion) {
     throw ArchiveError("'" + path_ + "' has archive schema version " + std::to_string(version) +
                        ", newer than this vibrobed (" + std::to_string(kSchemaVersion) + "): use a newer vibrobed");
   }
   if (version < 1) throw ArchiveError("'" + path_ + "' has an invalid schema version");
-  layout_.cases = ReadIntAttribute(f, "cases");
-  layout_.grid_points = ReadIntAttribute(f, "grid_points");
-  layout_.replicas = static_cast<int>(ReadIntAttribute(f, "replicas"));
-  layout_.max_periods = static_cast<int>(ReadIntAttribute(f, "max_periods"));
-  layout_.max_window = static_cast<int>(ReadIntAttribute(f, "max_window"));
-  layout_.flow_nx = static_cast<int>(ReadIntAttribute(f, "flow_nx"));
-  layout_.flow_nz = static_cast<int>(ReadIntAttribute(f, "flow_nz"));
-  layout_.snapshot_frames = static_cast<int>(ReadIntAttribute(f, "snapshot_frames"));
-  layout_.sub_particles = ReadIntAttribute(f, "sub_particles");
   layout_.schema_version = static_cast<int>(version);
-  // Added with schema version 2.
-  layout_.adaptive_rounds = version >= 2 ? static_cast<int>(ReadIntAttribute(f, "adaptive_rounds")) : 0;
-  layout_.axis_keys = SplitLines(ReadStringAttribute(f, "axes"));
-  if (layout_.cases < 0 || layout_.grid_points < 0 || layout_.max_periods < 1) {
-    throw ArchiveError("'" + path_ + "' has an inconsistent layout");
+  try {
+    ReadLayoutAttributes();
+  } catch (const ArchiveError& e) {
+    throw ArchiveError("'" + path_ + "' is corrupt: " + e.what());
   }
+}
+
+void Archive::ReadLayoutAttributes() {
+  const hid_t f = h5_->file.get();
+  // Every root attribute is checked to be one integer (or one string) before it
+  // is read, and every count is checked to fit the int it is kept in.
+  auto count = [&](const char* name, std::int64_t max) {
+    const std::int64_t v = ReadIntAttribute(f, name);
+    if (v < 0 || v > max) throw ArchiveError(std::string("attribute '") + name + "' is out of range");
+    return v;
+  };
+  constexpr std::int64_t kIntMax = 2147483647;
+  const int version = layout_.schema_version;
+  layout_.cases = count("cases", std::int64_t{1} << 40);
+  layout_.grid_points = count("grid_points", std::int64_t{1} << 40);
+  layout_.replicas = static_cast<int>(count("replicas", kIntMax));
+  layout_.max_periods = static_cast<int>(count("max_periods", kIntMax));
+  layout_.max_window = static_cast<int>(count("max_window", kIntMax));
+  layout_.flow_nx = static_cast<int>(count("flow_nx", kIntMax));
+  layout_.flow_nz = static_cast<int>(count("flow_nz", kIntMax));
+  layout_.snapshot_frames = static_cast<int>(count("snapshot_frames", kIntMax));
+  layout_.sub_particles = count("sub_particles", std::int64_t{1} << 40);
+  // Added with schema version 2.
+  layout_.adaptive_rounds = version >= 2 ? static_cast<int>(count("adaptive_rounds", kIntMax)) : 0;
+  layout_.axis_keys = SplitLines(ReadStringAttribute(f, "axes"));
+  (void)ReadStringAttribute(f, "campaign_name");  // checked here: status and every command read it
+  if (layout_.max_periods < 1) throw ArchiveError("the layout is inconsistent (max_periods < 1)");
 }
 
 Archive Archive::Open(const std::string& path, MPI_Comm comm) {
@@ -106,6 +129,13 @@ Archive Archive::OpenReadOnly(const std::string& path) {
   Archive a;
   a.path_ = path;
   {
+    // A FIFO would block the open for ever, a device or directory is no archive.
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+      throw ArchiveError("'" + path + "' is not a regular file (a directory, FIFO, socket or device)");
+    }
+  }
+  {
     QuietErrors quiet;
     if (H5Fis_hdf5(path.c_str()) <= 0) {
       throw ArchiveError("cannot open '" + path + "' as an HDF5 archive (missing, truncated or not HDF5)");
@@ -117,6 +147,9 @@ Archive Archive::OpenReadOnly(const std::string& path) {
   a.ReadLayout();
   a.OpenAllDatasets();
   ValidateContents(path, a.layout_, a.h5_->file.get());
+  // The provenance texts each one fixed-length string (ReadString checks it).
+  (void)a.ReadString("provenance/campaign_text");
+  (void)a.ReadString("provenance/scene_text");
   return a;
 }
 

@@ -104,6 +104,10 @@ void CreateColumn(hid_t file, const Column& c, const Layout& layout) {
               H5Dclose};
   WriteStringAttribute(ds.get(), "units", c.units);
   WriteStringAttribute(ds.get(), "description", c.description);
+  // The checksum names what it covers, in order, so readers need no copy of the schema order.
+  if (std::string(c.name) == kRowChecksumColumn) {
+    WriteStringAttribute(ds.get(), "columns", JoinLines(RowChecksumColumns(layout)));
+  }
 }
 
 // Every dataset of the layout, then the provenance texts and attributes.

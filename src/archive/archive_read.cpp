@@ -17,14 +17,25 @@ std::string Archive::ReadString(const std::string& dataset) const {
   H5Handle ds{H5Dopen2(h5_->file.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose};
   if (!ds) throw ArchiveError("'" + path_ + "' has no dataset '" + dataset + "'");
   H5Handle type{Check(H5Dget_type(ds.get()), "H5Dget_type"), H5Tclose};
-  std::string value(H5Tget_size(type.get()), '\0');
+  H5Handle space{Check(H5Dget_space(ds.get()), "H5Dget_space"), H5Sclose};
+  // One fixed-length string, of a size checked before anything is allocated.
+  const std::size_t size = H5Tget_size(type.get());
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0 ||
+      H5Sget_simple_extent_npoints(space.get()) != 1 || size == 0 || size > kMaxStringAttribute) {
+    throw ArchiveError("'" + path_ + "' is corrupt: dataset '" + dataset + "' is not one fixed-length string");
+  }
+  std::string value(size, '\0');
   CheckStatus(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.data()), "read " + dataset);
   value.resize(std::strlen(value.c_str()));
   return value;
 }
 
 std::string Archive::RootAttribute(const std::string& name) const {
-  return ReadStringAttribute(h5_->file.get(), name.c_str());
+  try {
+    return ReadStringAttribute(h5_->file.get(), name.c_str());
+  } catch (const ArchiveError& e) {
+    throw ArchiveError("'" + path_ + "' is corrupt: " + e.what());
+  }
 }
 
 std::int64_t Archive::attempt_rows() const { return Rows(h5_->Dataset("attempts/case_id")); }

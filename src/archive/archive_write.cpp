@@ -23,6 +23,7 @@ void Archive::WriteRunning(std::int64_t case_id, int rank, const std::string& ho
   WriteRowSlab(h5_->Dataset("cases/host"), host_type.get(), h5_->dxpl.get(), case_id, h.data(), 1, "host");
   WriteRowSlab(h5_->Dataset("cases/start_time"), H5T_NATIVE_DOUBLE, h5_->dxpl.get(), case_id, &start_time, 1,
                "start_time");
+  ClearRowChecksum(case_id);  // before the status: a running row never carries a checksum
   WriteRowSlab(h5_->Dataset("cases/status"), H5T_NATIVE_INT32, h5_->dxpl.get(), case_id, &status, 1, "status");
 }
 
@@ -126,9 +127,17 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
       row(name, block);
     }
   }
+  // The row checksum is written by WriteStatus, just before the status commits the row.
 }
 
 void Archive::WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason) {
+  // A committed (done or failed) row gets the checksum of its contents with this
+  // status and reason, written just before them; any other row has none.
+  if (status == CaseStatus::kDone || status == CaseStatus::kFailed) {
+    WriteRowChecksum(case_id, RowCommit{status, reason});
+  } else {
+    ClearRowChecksum(case_id);
+  }
   const std::string text = FixedString(reason, kReasonLength);
   H5Handle type = StringType(kReasonLength);
   WriteRowSlab(h5_->Dataset("cases/reason"), type.get(), h5_->dxpl.get(), case_id, text.data(), 1, "reason");

@@ -21,15 +21,32 @@ void WriteIntAttribute(hid_t object, const char* name, std::int64_t value) {
   CheckStatus(H5Awrite(attr.get(), H5T_NATIVE_INT64, &value), std::string("write attribute ") + name);
 }
 
+namespace {
+
+// An attribute read into one value must hold exactly one element: one stored
+// as an array (a foreign or damaged file) would overflow the buffer.
+void CheckOneElement(hid_t attr, const char* name) {
+  H5Handle space{H5Aget_space(attr), H5Sclose};
+  if (!space || H5Sget_simple_extent_npoints(space.get()) != 1) {
+    throw ArchiveError(std::string("attribute '") + name + "' is not a single value");
+  }
+}
+
+}  // namespace
+
 std::string ReadStringAttribute(hid_t object, const char* name) {
   QuietErrors quiet;
   if (H5Aexists(object, name) <= 0) throw ArchiveError(std::string("missing attribute '") + name + "'");
   H5Handle attr{Check(H5Aopen(object, name, H5P_DEFAULT), std::string("open attribute ") + name), H5Aclose};
+  CheckOneElement(attr.get(), name);
   H5Handle file_type{Check(H5Aget_type(attr.get()), "H5Aget_type"), H5Tclose};
   if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) > 0) {
     throw ArchiveError(std::string("attribute '") + name + "' is not a fixed-length string");
   }
   const std::size_t size = H5Tget_size(file_type.get());
+  if (size == 0 || size > kMaxStringAttribute) {
+    throw ArchiveError(std::string("attribute '") + name + "' has an implausible size");
+  }
   H5Handle type = StringType(size);
   std::string value(size, '\0');
   CheckStatus(H5Aread(attr.get(), type.get(), value.data()), std::string("read attribute ") + name);
@@ -41,6 +58,11 @@ std::int64_t ReadIntAttribute(hid_t object, const char* name) {
   QuietErrors quiet;
   if (H5Aexists(object, name) <= 0) throw ArchiveError(std::string("missing attribute '") + name + "'");
   H5Handle attr{Check(H5Aopen(object, name, H5P_DEFAULT), std::string("open attribute ") + name), H5Aclose};
+  CheckOneElement(attr.get(), name);
+  H5Handle file_type{Check(H5Aget_type(attr.get()), "H5Aget_type"), H5Tclose};
+  if (H5Tget_class(file_type.get()) != H5T_INTEGER || H5Tget_size(file_type.get()) > sizeof(std::int64_t)) {
+    throw ArchiveError(std::string("attribute '") + name + "' is not an integer");
+  }
   std::int64_t value = 0;
   CheckStatus(H5Aread(attr.get(), H5T_NATIVE_INT64, &value), std::string("read attribute ") + name);
   return value;
@@ -101,6 +123,12 @@ std::int64_t Rows(hid_t ds) {
   return static_cast<std::int64_t>(dims[0]);
 }
 std::vector<std::string> ReadStrings(hid_t ds, std::size_t size, hid_t dxpl) {
+  {
+    H5Handle file_type{Check(H5Dget_type(ds), "H5Dget_type"), H5Tclose};
+    if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) > 0) {
+      throw ArchiveError("a text dataset is not of fixed-length strings");
+    }
+  }
   H5Handle type = StringType(size);
   std::vector<char> raw = [&] {
     H5Handle space{Check(H5Dget_space(ds), "H5Dget_space"), H5Sclose};

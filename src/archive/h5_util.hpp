@@ -14,6 +14,10 @@
 
 namespace vibrobed::archive {
 
+// Longest string attribute read back (the campaign name, the axis keys): larger
+// ones are refused as damaged rather than allocated.
+inline constexpr std::size_t kMaxStringAttribute = std::size_t{64} << 20;
+
 void WriteStringAttribute(hid_t object, const char* name, const std::string& value);
 void WriteIntAttribute(hid_t object, const char* name, std::int64_t value);
 std::string ReadStringAttribute(hid_t object, const char* name);

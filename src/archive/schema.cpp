@@ -102,6 +102,8 @@ const std::vector<Column>& Columns() {
       {"cases/neighbour_builds", T::kI64, S::kCases, "1", "Verlet list rebuilds"},
       {"cases/profile_s", T::kF64, S::kCasePhases, "s",
        "time per step phase: integrate, neighbours, bonds, pairs, walls, fields, checks, measure"},
+      {"cases/row_checksum", T::kU64, S::kCases, "1",
+       "FNV-1a 64 of the row's bytes in every other per-case dataset, with its index (docs/ARCHIVE.md); 0: none", 3},
       // Snapshots (only when the scene asks).
       {"cases/snapshot_time", T::kF64, S::kCaseFrames, "time", "time of each snapshot"},
       {"cases/snapshot_vessel_z", T::kF64, S::kCaseFrames, "length", "vessel displacement at each snapshot"},

@@ -35,6 +35,19 @@ void ValidateContents(const std::string& path, const Layout& l, hid_t file) {
     if (IsExtensible(c.shape) ? rank != 1 : dims != DimsOf(c.shape, l)) {
       throw corrupt(std::string("dataset '") + c.name + "' does not have the shape of the archive's layout");
     }
+    {
+      // The element type too: a string column read as numbers (or the reverse)
+      // would be converted or overflow the buffer sized for the schema's type.
+      H5Handle type{H5Dget_type(ds.get()), H5Tclose};
+      const H5T_class_t cls = type ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+      const std::size_t size = type ? H5Tget_size(type.get()) : 0;
+      const std::size_t string_size = StringSize(c.type);
+      const bool ok = string_size ? cls == H5T_STRING && H5Tis_variable_str(type.get()) <= 0 && size == string_size
+                      : c.type == ColumnType::kF64 ? cls == H5T_FLOAT && size == 8
+                      : c.type == ColumnType::kI32 ? cls == H5T_INTEGER && size == 4
+                                                   : cls == H5T_INTEGER && size == 8;
+      if (!ok) throw corrupt(std::string("dataset '") + c.name + "' does not have the type of the schema");
+    }
     if (IsExtensible(c.shape)) {
       // Allocated early: exactly one chunk per 256 rows, each found under its own
       // offset. (A chunk the index cannot find would be allocated anew by the one

@@ -88,7 +88,7 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign, const ExistingRows* ex
     c.case_id = static_cast<std::int64_t>(table.cases.size());
     c.grid_index = g;
     c.replica = r;
-    c.seed = CaseSeed(campaign.seed, identity[static_cast<std::size_t>(g)], r);
+    c.seed = campaign.case_seed ? *campaign.case_seed : CaseSeed(campaign.seed, identity[static_cast<std::size_t>(g)], r);
     c.value_index = full[order[static_cast<std::size_t>(g)]];
     table.cases.push_back(c);
   };

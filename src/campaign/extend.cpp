@@ -8,6 +8,7 @@
 #include <boost/serialization/string.hpp>
 #include <boost/serialization/vector.hpp>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "archive_lock.hpp"
@@ -19,6 +20,7 @@
 #include "test_pause.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/build_info.hpp"
+#include "vibrobed/campaign/output_path.hpp"
 #include "vibrobed/campaign/runner.hpp"
 
 namespace vibrobed::campaign {
@@ -41,8 +43,15 @@ std::string Validate(const std::string& path, const std::string& campaign_file, 
                      std::string& grown_text) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return "archive '" + path + "' does not exist or is not a regular file";
+  // The grown file, PATH.extend.partial, is created through MPI-IO like a sweep's PATH.partial.
+  const std::size_t limit = kMaxArchivePathLength + std::strlen(".partial") - std::strlen(".extend.partial");
+  if (path.size() > limit) {
+    return "the archive's path is " + std::to_string(path.size()) + " bytes long; extend's limit is " +
+           std::to_string(limit) +
+           " (Open MPI's shared-file locking overflows a buffer beyond it): use a shorter or relative path";
+  }
   archive::Archive probe = archive::Archive::OpenReadOnly(path);
-  if (probe.layout().schema_version < archive::kSchemaVersion) {
+  if (probe.layout().schema_version < archive::kStableSeedsSchemaVersion) {
     return "archive '" + path + "' has schema version " + std::to_string(probe.layout().schema_version) +
            ": its case seeds are position-based, so it cannot be extended (rerun the campaign)";
   }
@@ -71,7 +80,7 @@ int Extend(const mpi::communicator& comm, const std::string& path, const std::st
            const RunnerOptions& options) {
   const auto invoked = Clock::now();
   InstallStopSignals();
-  ArchiveLock lock;
+  ArchiveLock lock, grown_lock;
   Archived a;
   std::string grown_text, error;
   if (comm.rank() == 0) {
@@ -80,7 +89,7 @@ int Extend(const mpi::communicator& comm, const std::string& path, const std::st
     } catch (const std::exception& e) {
       error = e.what();
     }
-    if (error.empty()) lock.Acquire(path, error);
+    if (error.empty()) lock.AcquireFile(path, path, error);
   }
   if (!AgreeOk(comm, error)) return kExitBadInput;
   mpi::broadcast(comm, grown_text, 0);
@@ -124,7 +133,13 @@ int Extend(const mpi::communicator& comm, const std::string& path, const std::st
     TestPause("extend");
     next.Close();
     comm.barrier();
-    if (comm.rank() == 0) fs::rename(partial, path);  // atomic: the old archive or the grown one
+    if (comm.rank() == 0) {
+      // The grown file's own lock before it takes the name; the old inode stays
+      // locked until it is gone, so no other writer gets in between.
+      std::string lock_error;
+      if (!grown_lock.AcquireFile(partial, path, lock_error)) throw archive::ArchiveError(lock_error);
+      fs::rename(partial, path);  // atomic: the old archive or the grown one
+    }
     comm.barrier();
   });
   archive::Archive archive = archive::Archive::Open(path, comm);

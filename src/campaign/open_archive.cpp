@@ -1,10 +1,16 @@
 #include "open_archive.hpp"
 
+#include <sys/stat.h>
+
 #include <boost/mpi/collectives.hpp>
+#include <boost/serialization/string.hpp>
+#include <boost/serialization/vector.hpp>
+#include <cstring>
 #include <filesystem>
 
 #include "collective.hpp"
 #include "execution.hpp"
+#include "vibrobed/campaign/output_path.hpp"
 #include "vibrobed/scene/campaign_file.hpp"
 
 namespace vibrobed::campaign {
@@ -13,42 +19,86 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Opens an existing archive for resume or rerun: validated read-only on rank 0
-// first, so a foreign or broken file is never opened for writing.
-std::optional<archive::Archive> OpenExisting(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                                             std::string& campaign_text, std::string& scene_text,
-                                             std::string& campaign_name) {
-  std::string error;
-  if (comm.rank() == 0) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-      error = fs::exists(path + ".partial", ec)
-                  ? "archive '" + path + "' was never completed (its creation was interrupted): run the sweep again"
-                  : "archive '" + path + "' does not exist";
-    } else {
-      // Validate before locking, so no lock file is ever made next to a foreign file.
-      try {
-        archive::Archive probe = archive::Archive::OpenReadOnly(path);
-        campaign_text = probe.ReadString("provenance/campaign_text");
-        scene_text = probe.ReadString("provenance/scene_text");
-        campaign_name = probe.RootAttribute("campaign_name");
-        if (probe.layout().schema_version < archive::kSchemaVersion) {
-          error = "archive '" + path + "' has schema version " + std::to_string(probe.layout().schema_version) +
-                  ": its cases have position-based seeds, so this vibrobed (schema " +
-                  std::to_string(archive::kSchemaVersion) +
-                  ") does not continue it; read it with 'vibrobed status' or rerun the campaign (docs/ARCHIVE.md)";
-        }
-      } catch (const std::exception& e) {
-        error = e.what();
-      }
-      if (error.empty()) lock.Acquire(path, error);
-    }
+// What rank 0 reads from the archive, read-only, before anything is locked or
+// opened for writing: a foreign, broken or special file is refused untouched.
+struct Probe {
+  std::string campaign_text, scene_text, campaign_name, axes;
+  std::int64_t cases = 0;
+  std::vector<std::int64_t> corrupt_rows;
+  ExistingRows rows;  // the archive's rows, so it is planned in their order
+};
+
+std::string ProbeOnRankZero(const std::string& path, bool want_corrupt, Probe& probe) {
+  struct stat st {};
+  std::error_code ec;
+  if (path.size() > kMaxArchivePathLength + std::strlen(".partial")) {  // MPI-IO would abort opening it
+    return "the archive's path is " + std::to_string(path.size()) + " bytes long; the limit is " +
+           std::to_string(kMaxArchivePathLength + std::strlen(".partial")) +
+           " (Open MPI's shared-file locking overflows a buffer beyond it): use a shorter or relative path";
   }
+  if (::stat(path.c_str(), &st) != 0) {
+    return fs::exists(path + ".partial", ec)
+               ? "archive '" + path + "' was never completed (its creation was interrupted): run the sweep again"
+               : "archive '" + path + "' does not exist";
+  }
+  if (!S_ISREG(st.st_mode)) return "archive '" + path + "' is not a regular file";
+  try {
+    archive::Archive a = archive::Archive::OpenReadOnly(path);
+    if (a.layout().schema_version < archive::kStableSeedsSchemaVersion) {
+      return "archive '" + path + "' has schema version " + std::to_string(a.layout().schema_version) +
+             ": its cases have position-based seeds, so this vibrobed (schema " +
+             std::to_string(archive::kSchemaVersion) +
+             ") does not continue it; read it with 'vibrobed status' or rerun the campaign (docs/ARCHIVE.md)";
+    }
+    probe.campaign_text = a.ReadString("provenance/campaign_text");
+    probe.scene_text = a.ReadString("provenance/scene_text");
+    probe.campaign_name = a.RootAttribute("campaign_name");
+    probe.cases = a.layout().cases;
+    for (const auto& key : a.layout().axis_keys) probe.axes += key + "\n";
+    if (want_corrupt) probe.corrupt_rows = a.CorruptRows();
+    probe.rows = ReadExistingRows(a);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool ProbeExisting(const mpi::communicator& comm, const std::string& path, bool want_corrupt, Probe& probe) {
+  std::string error;
+  if (comm.rank() == 0) error = ProbeOnRankZero(path, want_corrupt, probe);
+  if (!AgreeOk(comm, error)) return false;
+  mpi::broadcast(comm, probe.campaign_text, 0);
+  mpi::broadcast(comm, probe.scene_text, 0);
+  mpi::broadcast(comm, probe.campaign_name, 0);
+  mpi::broadcast(comm, probe.axes, 0);
+  mpi::broadcast(comm, probe.cases, 0);
+  mpi::broadcast(comm, probe.corrupt_rows, 0);
+  mpi::broadcast(comm, probe.rows.grid_params, 0);
+  mpi::broadcast(comm, probe.rows.grid_index, 0);
+  mpi::broadcast(comm, probe.rows.replica, 0);
+  return true;
+}
+
+std::optional<CampaignContext> ContextFromProbe(const mpi::communicator& comm, const std::string& path,
+                                                const Probe& probe) {
+  std::string error;
+  std::optional<CampaignContext> ctx;
+  try {
+    const scene::CampaignDef def =
+        scene::ParseCampaign(probe.campaign_text, path + ":/provenance/campaign_text", probe.scene_text);
+    ctx = PlanCampaign(def, &probe.rows);
+    std::string axes;
+    for (const auto& key : ctx->layout.axis_keys) axes += key + "\n";
+    if (ctx->layout.cases != probe.cases || axes != probe.axes) {
+      error = "archive '" + path + "' does not match its own campaign text (" + std::to_string(probe.cases) +
+              " cases in the file, " + std::to_string(ctx->layout.cases) + " from the campaign)";
+    }
+  } catch (const std::exception& e) {
+    error = std::string("archive '") + path + "': its campaign no longer parses: " + e.what();
+  }
+  if (comm.rank() != 0) error.clear();
   if (!AgreeOk(comm, error)) return std::nullopt;
-  mpi::broadcast(comm, campaign_text, 0);
-  mpi::broadcast(comm, scene_text, 0);
-  mpi::broadcast(comm, campaign_name, 0);
-  return archive::Archive::Open(path, comm);
+  return ctx;
 }
 
 }  // namespace
@@ -68,38 +118,28 @@ ExistingRows ReadExistingRows(const archive::Archive& archive) {
   return rows;
 }
 
-namespace {
-
-std::optional<CampaignContext> ContextFromArchive(const mpi::communicator& comm, const std::string& path,
-                                                  const std::string& campaign_text, const std::string& scene_text,
-                                                  const archive::Archive& archive) {
+bool OpenCampaignArchive(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx,
+                         const CommandCheck& check, std::vector<std::int64_t>* corrupt_rows) {
+  Probe probe;
+  if (!ProbeExisting(comm, path, corrupt_rows != nullptr, probe)) return false;
+  ctx = ContextFromProbe(comm, path, probe);
+  if (!ctx) return false;
+  if (corrupt_rows) *corrupt_rows = probe.corrupt_rows;
+  // The command's own arguments (rerun's case ids, --where and --set) before the
+  // lock: a refused command leaves no trace.
   std::string error;
-  std::optional<CampaignContext> ctx;
   try {
-    const scene::CampaignDef def = scene::ParseCampaign(campaign_text, path + ":/provenance/campaign_text", scene_text);
-    const ExistingRows existing = ReadExistingRows(archive);
-    ctx = PlanCampaign(def, &existing);
-    if (ctx->layout.cases != archive.layout().cases || ctx->layout.axis_keys != archive.layout().axis_keys) {
-      error = "archive '" + path + "' does not match its own campaign text (" + std::to_string(archive.layout().cases) +
-              " cases in the file, " + std::to_string(ctx->layout.cases) + " from the campaign)";
-    }
+    error = check ? check(*ctx) : std::string();
   } catch (const std::exception& e) {
-    error = std::string("archive '") + path + "': its campaign no longer parses: " + e.what();
+    error = e.what();
   }
   if (comm.rank() != 0) error.clear();
-  if (!AgreeOk(comm, error)) return std::nullopt;
-  return ctx;
-}
-
-}  // namespace
-
-bool OpenCampaignArchive(const mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx) {
-  std::string campaign_text, scene_text, name;
-  archive = OpenExisting(comm, path, lock, campaign_text, scene_text, name);
-  if (!archive) return false;
-  ctx = ContextFromArchive(comm, path, campaign_text, scene_text, *archive);
-  return ctx.has_value();
+  if (!AgreeOk(comm, error)) return false;
+  if (comm.rank() == 0) lock.AcquireFile(path, path, error);
+  if (!AgreeOk(comm, error)) return false;
+  archive = archive::Archive::Open(path, comm);
+  return true;
 }
 
 void RepairAttempts(archive::Archive& archive) {

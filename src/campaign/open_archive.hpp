@@ -4,6 +4,8 @@
 #pragma once
 
 #include <boost/mpi/communicator.hpp>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,10 +16,18 @@
 
 namespace vibrobed::campaign {
 
+// A command's own check of its arguments against the archive's campaign: "" or
+// the reason to refuse (may also throw, e.g. WhereError). Runs before the lock.
+using CommandCheck = std::function<std::string(CampaignContext&)>;
+
 // Collective. False (the reason printed by rank 0) when the archive is missing,
-// foreign, corrupt, locked or does not match its own campaign text.
+// not a regular file, foreign, corrupt, does not match its own campaign text,
+// fails `check`, or is locked. Everything is validated read-only first; the
+// lock (on the file's identity) is taken last, so a refusal changes nothing.
+// With `corrupt_rows`, also the committed rows whose checksum does not match.
 bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string& path, ArchiveLock& lock,
-                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx);
+                         std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx,
+                         const CommandCheck& check = {}, std::vector<std::int64_t>* corrupt_rows = nullptr);
 
 // The case rows of an archive, for planning its campaign in the same order.
 ExistingRows ReadExistingRows(const archive::Archive& archive);

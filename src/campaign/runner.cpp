@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "archive_lock.hpp"
+#include "creation_stop.hpp"
 #include "campaign_plan.hpp"
 #include "collective.hpp"
 #include "execution.hpp"
@@ -19,6 +20,7 @@
 #include "test_pause.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/build_info.hpp"
+#include "vibrobed/campaign/output_path.hpp"
 #include "where_filter.hpp"
 
 namespace vibrobed::campaign {
@@ -57,12 +59,14 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
     std::string error;
     if (comm.rank() == 0) {
       std::error_code ec;
-      if (fs::exists(path, ec)) {
+      error = CheckOutputPath(path);  // empty, too long, a leftover .partial that is not a file
+      if (!error.empty()) {
+      } else if (fs::exists(path, ec)) {
         error = "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
                 "', rerun cases with 'vibrobed rerun', or remove it";
       } else {
         error = CheckWritableTarget(path, EstimatedArchiveBytes(ctx.layout));
-        if (error.empty() && lock.Acquire(path, error)) {
+        if (error.empty() && lock.AcquireForCreate(path, error)) {
           if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
             error = "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
                     "', rerun cases with 'vibrobed rerun', or remove it";
@@ -84,9 +88,14 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
       TestPause("create");
       created.Close();
       comm.barrier();
-      if (comm.rank() == 0) fs::rename(partial, path);
+      if (comm.rank() == 0) {
+        std::string lock_error;  // the file's own lock, before it gets its name: it travels with the inode
+        if (!lock.AcquireFile(partial, path, lock_error)) throw archive::ArchiveError(lock_error);
+        fs::rename(partial, path);
+      }
       comm.barrier();
     });
+    if (StoppedDuringCreation(comm, path)) return kExitResumable;
     archive::Archive archive = archive::Archive::Open(path, comm);
     std::vector<std::int64_t> todo;
     for (std::size_t c = 0; c < ctx.plans.size(); ++c) {
@@ -120,23 +129,32 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
     ArchiveLock lock;
     std::optional<archive::Archive> archive;
     std::optional<CampaignContext> ctx;
-    if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx)) return kExitBadInput;
-    const archive::CaseSummary summary = archive->ReadSummary();
     std::optional<WhereFilter> where;
-    if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(ctx->layout.axis_keys));
-    std::vector<std::int64_t> todo;
-    std::string error;
-    for (std::int64_t id : selection.case_ids) {
-      if (id < 0 || id >= ctx->layout.cases) {
-        error = "case id " + std::to_string(id) + " is not in the archive (0.." +
-                std::to_string(ctx->layout.cases - 1) + ")";
+    std::vector<std::int64_t> corrupt;
+    bool physics = false;
+    // The selection and the overrides are checked before the archive is locked
+    // or opened for writing: a refused rerun leaves no trace.
+    auto check = [&](CampaignContext& c) -> std::string {
+      if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
+      for (std::int64_t id : selection.case_ids) {
+        if (id < 0 || id >= c.layout.cases) {
+          return "case id " + std::to_string(id) + " is not in the archive (0.." + std::to_string(c.layout.cases - 1) +
+                 ")";
+        }
       }
+      physics = PrepareRerunOverrides(c, selection.set, selection.allow_physics_change, c.layout.cases > 0 ? 0 : -1);
+      return "";
+    };
+    if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx, check, selection.corrupt ? &corrupt : nullptr)) {
+      return kExitBadInput;
     }
-    if (comm.rank() != 0) error.clear();
-    if (!AgreeOk(comm, error)) return kExitBadInput;
+    const archive::CaseSummary summary = archive->ReadSummary();
+    std::vector<std::int64_t> todo;
     for (std::size_t c = 0; c < summary.status.size(); ++c) {
       const auto id = static_cast<std::int64_t>(c);
       bool take = std::find(selection.case_ids.begin(), selection.case_ids.end(), id) != selection.case_ids.end();
+      if (std::find(corrupt.begin(), corrupt.end(), id) != corrupt.end()) take = true;
+      if (std::find(corrupt.begin(), corrupt.end(), id) != corrupt.end()) take = true;
       if (selection.failed && summary.status[c] == static_cast<int>(CaseStatus::kFailed)) take = true;
       if (where) {
         const archive::CasePlan& plan = ctx->plans[c];
@@ -151,7 +169,6 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       if (comm.rank() == 0) std::fprintf(stderr, "vibrobed: rerun: no case matches; nothing to do\n");
       return kExitDone;
     }
-    const bool physics = PrepareRerunOverrides(*ctx, selection.set, selection.allow_physics_change, todo.front());
     comm.barrier();
     if (comm.rank() == 0)
       OrAbort(comm, [&] {

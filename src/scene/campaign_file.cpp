@@ -21,8 +21,9 @@ namespace {
 const std::vector<std::string> kSections = {"campaign", "set", "axes", "override", "adaptive"};
 const std::vector<std::string> kAdaptiveKeys = {"target_sem_delta_z", "target_sem_I", "min_replicas",
                                                 "max_replicas", "batch",        "max_failures"};
-const std::vector<std::string> kCampaignKeys = {"name", "scene",  "replicas",
-                                                "seed", "output", "case_wall_time_limit_s"};
+const std::vector<std::string> kCampaignKeys = {"name",   "scene",     "replicas",
+                                                "seed",   "case_seed", "output",
+                                                "case_wall_time_limit_s"};
 const std::vector<std::string> kOverrideKeys = {"where", "set"};
 
 // Errors located in the campaign file.
@@ -146,6 +147,11 @@ void ParseCampaignSection(const toml::table& table, int table_line, CampaignDef&
   if (const toml::node* n = table.get("seed")) {
     c.seed =
         static_cast<std::uint64_t>(IntegerAtLeast(*n, "seed", 0, std::numeric_limits<std::int64_t>::max(), report));
+  }
+  if (const toml::node* n = table.get("case_seed")) {
+    c.case_seed = static_cast<std::uint64_t>(
+        IntegerAtLeast(*n, "case_seed", 0, std::numeric_limits<std::int64_t>::max(), report));
+    c.case_seed_line = detail::LineOf(*n);
   }
   c.output =
       table.contains("output") ? RequiredString(table, "output", report, table_line, kMaxPathLength) : c.name + ".h5";
@@ -425,6 +431,13 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
   if (const toml::table* axes = SectionTable(root, "axes", report)) ParseAxes(*axes, base, c, report);
   if (const toml::node* overrides = root.get("override")) ParseOverrides(*overrides, base, c, report);
   if (const toml::table* adaptive = SectionTable(root, "adaptive", report)) ParseAdaptive(*adaptive, c, report);
+  // case_seed is the seed of a campaign's only case (what 'vibrobed run --out'
+  // stores): with more cases they would all share it.
+  if (c.case_seed && (!c.axes.empty() || c.RowsPerGridPoint() != 1 || c.adaptive.enabled)) {
+    report.Fail(c.case_seed_line, "campaign.case_seed",
+                "only a campaign of one case (no [axes], replicas = 1, no [adaptive]) may fix its case's seed; "
+                "use campaign.seed, from which every case's seed is derived");
+  }
   return c;
 }
 

@@ -483,6 +483,44 @@ TEST_F(ArchiveRoundTrip, StatusAndSummary) {
   for (int c = 0; c < kCases; ++c) EXPECT_EQ(Bits(s.params[c]), Bits(TestPlans()[c].params)) << c;
 }
 
+// Every committed row (done, or failed without a result) carries the checksum
+// of its contents; an uncommitted one none. A changed value, or a status
+// changed away from done, makes exactly that row mismatch.
+TEST_F(ArchiveRoundTrip, RowChecksums) {
+  {
+    const Archive a = Archive::OpenReadOnly(path_);
+    ASSERT_TRUE(a.HasRowChecksums());
+    EXPECT_TRUE(a.CorruptRows().empty());
+    const std::vector<std::uint64_t> sums = a.RowChecksums(0, kCases, nullptr);
+    EXPECT_NE(sums[1], sums[2]);
+  }
+  auto damaged = [&](const char* dataset, const void* value, hid_t type, std::int64_t row) {
+    const std::string copy = dir_->File(std::string("damaged_") + std::to_string(row) + ".h5");
+    fs::copy_file(path_, copy, fs::copy_options::overwrite_existing);
+    const hid_t f = H5Fopen(copy.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT);
+    const hid_t space = H5Dget_space(ds);
+    const hsize_t start[1] = {static_cast<hsize_t>(row)}, count[1] = {1};
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    const hid_t mem = H5Screate_simple(1, count, nullptr);
+    EXPECT_GE(H5Dwrite(ds, type, mem, space, H5P_DEFAULT, value), 0);
+    H5Sclose(mem);
+    H5Sclose(space);
+    H5Dclose(ds);
+    H5Fclose(f);
+    return Archive::OpenReadOnly(copy).CorruptRows();
+  };
+  const double other = TestResult().delta_z_mean + 1e-12;
+  EXPECT_EQ(damaged("cases/delta_z_mean", &other, H5T_NATIVE_DOUBLE, kWritten), (std::vector<std::int64_t>{1}));
+  const std::int32_t pending = 0;
+  EXPECT_EQ(damaged("cases/status", &pending, H5T_NATIVE_INT32, kWritten), (std::vector<std::int64_t>{1}));
+  const std::int32_t done = 2;
+  EXPECT_EQ(damaged("cases/status", &done, H5T_NATIVE_INT32, kRunning), (std::vector<std::int64_t>{2}));
+  const double plan = 99.0;  // a plan column is covered too
+  EXPECT_EQ(damaged("cases/gamma", &plan, H5T_NATIVE_DOUBLE, kWritten), (std::vector<std::int64_t>{1}));
+  EXPECT_EQ(damaged("cases/gamma", &plan, H5T_NATIVE_DOUBLE, 0), (std::vector<std::int64_t>{}));  // pending: none
+}
+
 TEST_F(ArchiveRoundTrip, SeriesAndFlowRows) {
   const Archive a = Archive::OpenReadOnly(path_);
   const CaseResult r = TestResult();

@@ -45,7 +45,8 @@ INTERRUPTED, SUPERSEDED = 0, 4
 
 # /cases columns that legitimately differ between two runs of the same case.
 TIMING_COLUMNS = {"wall_s", "timed_wall_s", "start_time", "end_time", "sub_particle_steps_per_s", "profile_s",
-                  "worker_rank", "host"}
+                  "worker_rank", "host",
+                  "row_checksum"}  # covers the row's timing columns too
 
 TIMEOUT = 300  # seconds, for any one vibrobed invocation
 

@@ -1,4 +1,4 @@
-"""Reader for vibrobed campaign archives (HDF5, schema version 1).
+"""Reader for vibrobed campaign archives (HDF5, schema versions 1 to 3).
 
 The archive layout is defined by src/archive/schema.cpp (datasets) and
 src/archive/archive.cpp (root attributes); docs/ARCHIVE.md describes it for
@@ -20,9 +20,13 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
+
+from . import row_checksum
 
 try:  # Python >= 3.11
     import tomllib
@@ -30,7 +34,7 @@ except ImportError:  # pragma: no cover
     tomllib = None
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 PENDING, RUNNING, DONE, FAILED, RESERVED = 0, 1, 2, 3, 4
 STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed", RESERVED: "reserved"}
@@ -209,6 +213,34 @@ SCHEMA = {
     "runs/setup_s": ("runs", "s"),
     "runs/finalise_s": ("runs", "s"),
     "runs/scheduler_busy_s": ("runs", "s"),
+    # Added with schema version 2 (absent from version-1 archives).
+    "cases/delta_z_inefficiency": ("cases", "strobes"),
+    "cases/delta_z_drift_z": ("cases", "1"),
+    "cases/delta_z_halves_diff": ("cases", "length"),
+    "cases/delta_z_transient": ("cases", "periods"),
+    "cases/I_period_sem": ("cases", "grains"),
+    "cases/I_period_inefficiency": ("cases", "periods"),
+    "cases/I_period_drift_z": ("cases", "1"),
+    "cases/I_period_halves_diff": ("cases", "grains"),
+    "cases/I_period_transient": ("cases", "periods"),
+    "cases/stationarity_flags": ("cases", "bits"),
+    "aggregates/requested": ("grid_points", "1"),
+    "aggregates/failure_fraction": ("grid_points", "1"),
+    "aggregates/nonstationary": ("grid_points", "1"),
+    "aggregates/delta_z_halves_p": ("grid_points", "1"),
+    "aggregates/I_halves_p": ("grid_points", "1"),
+    "aggregates/memory_slope": ("grid_points", "1"),
+    "aggregates/memory_slope_se": ("grid_points", "1"),
+    "aggregates/memory_p": ("grid_points", "1"),
+    "aggregates/flags": ("grid_points", "bits"),
+    "adaptive/requested": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/decision": ("adaptive_rounds,grid_points", "enum"),
+    "adaptive/done": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/failed": ("adaptive_rounds,grid_points", "1"),
+    "adaptive/delta_z_sem": ("adaptive_rounds,grid_points", "length"),
+    "adaptive/I_sem": ("adaptive_rounds,grid_points", "grains"),
+    # Added with schema version 3.
+    "cases/row_checksum": ("cases", "1"),
 }
 # Added to schema version 1 after its first archives were written (commit
 # ae85584): absent from older version-1 archives, so optional here.
@@ -222,6 +254,8 @@ SINCE_2 = tuple(k for k in SCHEMA if k.startswith(("adaptive/", "aggregates/requ
 # Only in adaptive campaigns (attribute adaptive_rounds > 0).
 ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
+# New in schema version 3: a version-2 archive has no row checksums (0: none).
+SINCE_3 = ("cases/row_checksum",)
 PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
@@ -230,6 +264,10 @@ AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
 
 class ArchiveError(Exception):
     """The file is missing, not HDF5, not a vibrobed archive, or inconsistent."""
+
+
+class CorruptRowsWarning(UserWarning):
+    """Committed case rows whose data no longer match their row checksum."""
 
 
 def _text(value) -> str:
@@ -404,7 +442,7 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 class Archive:
     """An open vibrobed archive (read only). Use as a context manager."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, verify: bool = True):
         import h5py  # Debian python3-h5py
 
         self.path = path
@@ -412,6 +450,8 @@ class Archive:
             raise ArchiveError(f"'{path}': no such file")
         if os.path.isdir(path):
             raise ArchiveError(f"'{path}' is a directory, not an archive")
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO would block the open for ever
+            raise ArchiveError(f"'{path}' is not a regular file (a FIFO, socket or device), not an archive")
         try:
             is_hdf5 = h5py.is_hdf5(path)
         except OSError as e:
@@ -428,6 +468,25 @@ class Archive:
             self.h5.close()
             raise
         self._cache: dict[str, np.ndarray] = {}
+        if verify:
+            try:
+                bad = self.corrupt_rows()
+            except ArchiveError:
+                self.h5.close()
+                raise
+            if len(bad):
+                warnings.warn(f"'{path}': {len(bad)} committed case row(s) no longer match their checksum "
+                              f"(case {', '.join(str(c) for c in bad[:20])}{' ...' if len(bad) > 20 else ''}): "
+                              "see 'vibrobed verify', recompute with 'vibrobed rerun --corrupt'",
+                              CorruptRowsWarning, stacklevel=3)
+
+    def corrupt_rows(self) -> list[int]:
+        """Committed (done or failed) cases whose row no longer matches cases/row_checksum
+        (and uncommitted ones that carry a checksum): vibrobed/row_checksum.py."""
+        try:
+            return row_checksum.corrupt_rows(self.h5, self.n_cases, self.status, _text)
+        except (ValueError, TypeError, KeyError, OSError) as e:
+            raise ArchiveError(f"'{self.path}' is corrupt: its row checksums cannot be checked ({e})") from None
 
     # -- opening ---------------------------------------------------------
     def _validate(self) -> None:
@@ -499,6 +558,8 @@ class Archive:
             if name in SINCE_2 and self.schema_version < 2:
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
+            if name in SINCE_3 and self.schema_version < 3:
+                return np.zeros(self.n_cases, dtype=np.uint64)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
         ds = self.h5[name]
         if ds.dtype.kind == "S":
@@ -861,7 +922,9 @@ class Archive:
         return grid_frame(self)
 
 
-def open_archive(path: str) -> Archive:
+def open_archive(path: str, verify: bool = True) -> Archive:
     """Opens a vibrobed archive read-only (raises ArchiveError with a one-line
-    message when it is missing, not HDF5, not an archive or too new)."""
-    return Archive(path)
+    message when it is missing, not HDF5, not an archive or too new). With
+    `verify`, warns (CorruptRowsWarning) about committed case rows whose data no
+    longer match their row checksum."""
+    return Archive(path, verify=verify)

@@ -23,10 +23,14 @@ struct ArchiveHandles;
 }  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
+// The first schema whose case seeds derive from the case's parameters, not its
+// position: older archives are read, never continued or extended.
+inline constexpr int kStableSeedsSchemaVersion = 2;
 inline constexpr std::size_t kReasonLength = 256;
 inline constexpr std::size_t kHostLength = 64;
 inline constexpr std::size_t kCommandLength = 1024;
+inline constexpr const char* kRowChecksumColumn = "cases/row_checksum";
 
 // Shape of an archive, fixed at creation.
 struct Layout {
@@ -138,6 +142,15 @@ struct CaseSummary {
   std::vector<std::vector<double>> params;  // [case][axis]
 };
 
+// The status and reason a row is about to be committed with (its checksum covers them).
+struct RowCommit {
+  CaseStatus status = CaseStatus::kPending;
+  std::string reason;
+};
+
+// The per-case datasets cases/row_checksum covers, in the order they are hashed.
+std::vector<std::string> RowChecksumColumns(const Layout& layout);
+
 class Archive {
  public:
   // Collective over comm. Fails if the file exists.
@@ -159,12 +172,22 @@ class Archive {
 
   // Independent raw writes (any rank).
   void WriteRunning(std::int64_t case_id, int rank, const std::string& host, double start_time);
-  // All result rows but the status; WriteStatus afterwards commits the case.
+  // All result rows but the status; WriteStatus afterwards commits the case
+  // (and, for done or failed, writes the row's checksum just before).
   void WriteResult(std::int64_t case_id, const CaseResult& result, int rank, const std::string& host, double start_time,
                    double end_time);
   void WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason);
   // cases/modified of one case (rerun --set with --allow-physics-change).
   void WriteModified(std::int64_t case_id, bool modified);
+  // FNV-1a of rows [first, first + count) as stored; with `commit` (count 1), as
+  // they will be once that status and reason are written.
+  std::vector<std::uint64_t> RowChecksums(std::int64_t first, std::int64_t count, const RowCommit* commit) const;
+  void WriteRowChecksum(std::int64_t case_id, const RowCommit& commit);
+  void ClearRowChecksum(std::int64_t case_id);  // an uncommitted row has none (0)
+  bool HasRowChecksums() const;  // false for schema-1 files
+  // Committed (done or failed) rows whose data no longer match their checksum,
+  // and uncommitted rows that carry one (a status damaged from done or failed).
+  std::vector<std::int64_t> CorruptRows() const;
   void WriteAttempt(std::int64_t slot, const AttemptRecord& attempt);
   void WriteAttemptOutcome(std::int64_t slot, int outcome, const std::string& reason);
   void WriteRun(std::int64_t slot, const RunRecord& run);
@@ -205,6 +228,7 @@ class Archive {
   Archive();
   void OpenAllDatasets();
   void ReadLayout();
+  void ReadLayoutAttributes();
 
   std::string path_;
   Layout layout_;

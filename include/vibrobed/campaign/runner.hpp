@@ -35,6 +35,7 @@ struct RerunSelection {
   std::string where;  // e.g. "drive.gamma==7 && omega==3"
   std::vector<std::string> set;  // "section.key=value" overrides (rerun_overrides.hpp)
   bool allow_physics_change = false;
+  bool corrupt = false;  // rerun every committed case whose row checksum no longer matches
 };
 
 // Sub-particle steps per second of one worker, for plans: the paper's case

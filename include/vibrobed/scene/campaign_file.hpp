@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -55,6 +56,10 @@ struct CampaignDef {
   int replicas = 1;                   // seed replicas per grid point, >= 1
   bool replicas_given = false;        // campaign.replicas was written (not allowed with [adaptive])
   std::uint64_t seed = 1;             // campaign seed
+  // A one-case campaign's seed as given, not derived from `seed` ('vibrobed run
+  // --out' stores the --seed its case ran with here, so a rerun reproduces it).
+  std::optional<std::uint64_t> case_seed;
+  int case_seed_line = 0;
   std::string output;                 // archive path, relative to the working directory
   double case_wall_time_limit_s = 0;  // 0: none
   AdaptiveDef adaptive;               // enabled: rows per grid point are max_replicas
