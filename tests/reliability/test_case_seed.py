@@ -33,7 +33,7 @@ def test_case_seed_outside_its_range_is_refused(value, tmp_path):
     campaign = campaign_with(tmp_path, 1, False)
     campaign.write_text(campaign.read_text().replace("case_seed = 42", f"case_seed = {value}"))
     r = rh.vibrobed("sweep", campaign, "--out", tmp_path / "x.h5", cwd=tmp_path)
-    assert r.code == rh.EXIT_BAD_INPUT and "campaign.case_seed" in r.err, r
+    assert r.code == rh.EXIT_BAD_INPUT and len(r.vibrobed_lines()) == 1 and "seeded.toml:6" in r.err, r
 
 
 def test_one_case_campaign_runs_with_its_case_seed(tmp_path):
