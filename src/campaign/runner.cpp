@@ -138,8 +138,8 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
       for (std::int64_t id : selection.case_ids) {
         if (id < 0 || id >= c.layout.cases) {
-          return "case id " + std::to_string(id) + " is not in the archive (0.." + std::to_string(c.layout.cases - 1) +
-                 ")";
+          return "case id " + std::to_string(id) + " is not in the archive '" + archive_path + "' (0.." +
+                 std::to_string(c.layout.cases - 1) + ")";
         }
       }
       physics = PrepareRerunOverrides(c, selection.set, selection.allow_physics_change, c.layout.cases > 0 ? 0 : -1);

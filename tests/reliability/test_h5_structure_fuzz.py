@@ -126,7 +126,11 @@ def test_structurally_damaged_archive_is_refused_cleanly(index, reference, tmp_p
     digest, before = rh.sha256(archive), listing(tmp_path)
     for args in (["status"], ["verify"], ["rerun", "--case", "99999"], ["resume"]):
         command = [args[0], archive, *args[1:]]
-        r = rh.vibrobed(*command, cwd=tmp_path, timeout=120)
+        # The MPI commands under mpirun: an MPI singleton that exits at once
+        # sometimes dies in Open MPI's own progress thread after MPI_Finalize
+        # (libevent calling an unloaded component; docs/RELIABILITY.md).
+        ranks = 1 if args[0] in ("rerun", "resume") else None
+        r = rh.vibrobed(*command, cwd=tmp_path, ranks=ranks, timeout=120)
         assert r.code in ACCEPTED, (mutations, r)
         for marker in ("terminate called", "Segmentation", "MPI_ABORT", "HDF5-DIAG", "filesystem_error"):
             assert marker not in r.err, (mutations, r)

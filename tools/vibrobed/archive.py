@@ -244,6 +244,31 @@ class CorruptRowsWarning(UserWarning):
     """Committed case rows whose data no longer match their row checksum."""
 
 
+def _one_value(attrs, name: str, path: str):
+    """A root attribute that must be one value: an array or an empty one (a
+    foreign or damaged file) is refused, not read."""
+    value = attrs[name]
+    if not isinstance(value, (bytes, str, int, float, np.generic)) and np.ndim(value) != 0:
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a single value")
+    if type(value).__name__ == "Empty":
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a single value")
+    return value
+
+
+def _int_attr(attrs, name: str, path: str) -> int:
+    value = _one_value(attrs, name, path)
+    if isinstance(value, (bytes, str)) or not float(value).is_integer():
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not an integer")
+    return int(value)
+
+
+def _text_attr(attrs, name: str, path: str) -> str:
+    value = _one_value(attrs, name, path)
+    if not isinstance(value, (bytes, str, np.bytes_, np.str_)):
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a string")
+    return _text(value)
+
+
 def _text(value) -> str:
     if isinstance(value, np.ndarray) and value.shape == ():
         value = value[()]
@@ -467,12 +492,12 @@ class Archive:
         attrs = self.h5.attrs
         if "format" not in attrs:
             raise ArchiveError(f"'{self.path}' is an HDF5 file but not a vibrobed archive (no 'format' attribute)")
-        fmt = _text(attrs["format"])
+        fmt = _text_attr(attrs, "format", self.path)
         if fmt != FORMAT_NAME:
             raise ArchiveError(f"'{self.path}' is not a vibrobed archive (format '{fmt}')")
         if "schema_version" not in attrs:
             raise ArchiveError(f"'{self.path}' is corrupt: missing attribute 'schema_version'")
-        version = int(attrs["schema_version"])
+        version = _int_attr(attrs, "schema_version", self.path)
         if version > SCHEMA_VERSION:
             raise ArchiveError(f"'{self.path}' has archive schema version {version}, newer than this reader "
                                f"({SCHEMA_VERSION}): use the tools of a newer vibrobed")
@@ -483,29 +508,30 @@ class Archive:
             if name not in attrs:
                 raise ArchiveError(f"'{self.path}' is corrupt or incomplete: missing attribute '{name}'")
         self.format = fmt
-        self.campaign_name = _text(attrs["campaign_name"])
-        self.campaign_seed = _text(attrs["campaign_seed"])
-        self.n_cases = int(attrs["cases"])
-        self.grid_points = int(attrs["grid_points"])
-        self.replicas = int(attrs["replicas"])
-        self.max_periods = int(attrs["max_periods"])
-        self.max_window = int(attrs["max_window"])
-        self.flow_nx = int(attrs["flow_nx"])
-        self.flow_nz = int(attrs["flow_nz"])
-        self.snapshot_frames = int(attrs["snapshot_frames"])
-        self.sub_particles = int(attrs["sub_particles"])
-        self.adaptive_rounds = int(attrs["adaptive_rounds"]) if "adaptive_rounds" in attrs else 0
-        axes = _text(attrs["axes"])
+        self.campaign_name = _text_attr(attrs, "campaign_name", self.path)
+        self.campaign_seed = _text_attr(attrs, "campaign_seed", self.path)
+        self.n_cases = _int_attr(attrs, "cases", self.path)
+        self.grid_points = _int_attr(attrs, "grid_points", self.path)
+        self.replicas = _int_attr(attrs, "replicas", self.path)
+        self.max_periods = _int_attr(attrs, "max_periods", self.path)
+        self.max_window = _int_attr(attrs, "max_window", self.path)
+        self.flow_nx = _int_attr(attrs, "flow_nx", self.path)
+        self.flow_nz = _int_attr(attrs, "flow_nz", self.path)
+        self.snapshot_frames = _int_attr(attrs, "snapshot_frames", self.path)
+        self.sub_particles = _int_attr(attrs, "sub_particles", self.path)
+        self.adaptive_rounds = _int_attr(attrs, "adaptive_rounds", self.path) if "adaptive_rounds" in attrs else 0
+        axes = _text_attr(attrs, "axes", self.path)
         self.axes: list[str] = axes.split("\n") if axes else []
         if self.n_cases < 0 or self.grid_points < 0 or self.max_periods < 1:
             raise ArchiveError(f"'{self.path}' has an inconsistent layout")
         for name in ("cases/status", "cases/grid_index", "cases/replica", "cases/gamma", "cases/omega",
                      "cases/dc", "grid/params"):
-            if name not in self.h5:
+            if name not in self.h5 or not hasattr(self.h5[name], "shape"):  # missing, or a group
                 raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
-        if self.h5["cases/status"].shape != (self.n_cases,):
+        if self.h5["cases/status"].shape != (self.n_cases,) or self.h5["cases/status"].dtype.kind not in "iu":
             raise ArchiveError(f"'{self.path}' is inconsistent: cases/status has shape "
-                               f"{self.h5['cases/status'].shape}, expected ({self.n_cases},)")
+                               f"{self.h5['cases/status'].shape} and type {self.h5['cases/status'].dtype}, "
+                               f"expected ({self.n_cases},) integers")
 
     def close(self) -> None:
         self.h5.close()
