@@ -3,6 +3,7 @@
 // whose datasets are at least as large in every dimension. Aggregates and the
 // plan are not copied: the new file has its own plan, and aggregates are
 // recomputed when the extended campaign finishes.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -74,6 +75,27 @@ void Archive::CopyRowsFrom(const std::string& old_path) {
     H5Handle memory{Check(H5Screate_simple(rank, dims.data(), nullptr), "H5Screate_simple"), H5Sclose};
     CheckStatus(H5Dwrite(to, type.get(), memory.get(), to_space.get(), h5_->dxpl.get(), buffer.data()),
                 std::string("write ") + c.name);
+  }
+  bool old_has_checksums = false;
+  {
+    QuietErrors quiet;
+    old_has_checksums = H5Lexists(old.get(), kRowChecksumColumn, H5P_DEFAULT) > 0;
+  }
+  // The committed rows of an archive older than the checksums (schema 2) get
+  // theirs as copied: otherwise every one of them would be reported as not matching.
+  if (old_has_checksums || !HasRowChecksums()) return;
+  const std::vector<int> status = ReadStatus();
+  const auto n = static_cast<std::int64_t>(status.size());
+  constexpr std::int64_t kBlock = 64;
+  for (std::int64_t first = 0; first < n; first += kBlock) {
+    const std::int64_t count = std::min(kBlock, n - first);
+    const std::vector<std::uint64_t> sums = RowChecksums(first, count, nullptr);
+    for (std::int64_t r = 0; r < count; ++r) {
+      const int s = status[static_cast<std::size_t>(first + r)];
+      if (s != static_cast<int>(CaseStatus::kDone) && s != static_cast<int>(CaseStatus::kFailed)) continue;
+      WriteRowSlab(h5_->Dataset(kRowChecksumColumn), H5T_NATIVE_UINT64, h5_->dxpl.get(), first + r,
+                   &sums[static_cast<std::size_t>(r)], 1, kRowChecksumColumn);
+    }
   }
 }
 
