@@ -9,13 +9,34 @@ set(VIBROBED_RELIABILITY_ENV
 
 # Default suite: the bad-input corpus through the CLI, damaged/foreign/newer
 # archives, full disk and unwritable directories, and a short chaos (3 kills).
+# The archive side (issue 18: paths, special files, identity locks, refused
+# commands, run --out replay, .partial, shapes and types, row checksums, the
+# HDF5 structure fuzzer) is its own test, so that each stays within its timeout
+# and -j2 runs them side by side.
+set(VIBROBED_ARCHIVE_HARDENING_TESTS
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py ${CMAKE_CURRENT_SOURCE_DIR}/test_h5_structure_fuzz.py
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_case_seed.py ${CMAKE_CURRENT_SOURCE_DIR}/test_checksum_upgrade.py)
+set(VIBROBED_RELIABILITY_IGNORE "")
+foreach(file ${VIBROBED_ARCHIVE_HARDENING_TESTS})
+  list(APPEND VIBROBED_RELIABILITY_IGNORE "--ignore=${file}")
+endforeach()
 add_test(NAME reliability
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${CMAKE_CURRENT_SOURCE_DIR}
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_RELIABILITY_IGNORE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(reliability PROPERTIES
   LABELS "reliability"
   TIMEOUT 900
   ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
+
+add_test(NAME reliability_archive
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_ARCHIVE_HARDENING_TESTS}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/archive)
+set_tests_properties(reliability_archive PROPERTIES
+  LABELS "reliability"
+  TIMEOUT 1500
+  ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/archive)
 
 # ctest -L long: 20 kill -9 of the whole job (during creation, at random moments,
 # during final aggregation), then one worker rank and rank 0 killed alone.
