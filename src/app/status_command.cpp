@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "json_summary.hpp"
+#include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
@@ -113,11 +114,23 @@ void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const std::v
               "activations per period\n");
 }
 
+// Committed rows whose checksum no longer matches, on stderr (status still reports).
+void WarnCorruptRows(const archive::Archive& a) {
+  const std::vector<std::int64_t> bad = a.CorruptRows();
+  if (bad.empty()) return;
+  std::string ids;
+  for (std::size_t k = 0; k < bad.size() && k < 20; ++k) ids += (k ? " " : "") + std::to_string(bad[k]);
+  spdlog::warn("warning: {} case row(s) of '{}' no longer match their checksum (case {}{}): see 'vibrobed verify', "
+               "recompute with 'vibrobed rerun --corrupt'",
+               bad.size(), Shown(a.path()), ids, bad.size() > 20 ? " ..." : "");
+}
+
 }  // namespace
 
 int PrintStatus(const std::string& path, bool json) {
   try {
     const archive::Archive a = archive::Archive::OpenReadOnly(path);
+    WarnCorruptRows(a);
     const archive::Layout& l = a.layout();
     const archive::CaseSummary s = a.ReadSummary();
     // From the case rows, not /aggregates: an interrupted campaign has none yet.

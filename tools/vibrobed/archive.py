@@ -1,4 +1,4 @@
-"""Reader for vibrobed campaign archives (HDF5, schema version 1).
+"""Reader for vibrobed campaign archives (HDF5, schema versions 1 to 3).
 
 The archive layout is defined by src/archive/schema.cpp (datasets) and
 src/archive/archive.cpp (root attributes); docs/ARCHIVE.md describes it for
@@ -20,9 +20,13 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
+
+from . import row_checksum
 
 try:  # Python >= 3.11
     import tomllib
@@ -219,6 +223,8 @@ SCHEMA = {
     "runs/setup_s": ("runs", "s"),
     "runs/finalise_s": ("runs", "s"),
     "runs/scheduler_busy_s": ("runs", "s"),
+    # Added with schema version 3.
+    "cases/row_checksum": ("cases", "1"),
 }
 # Added to schema version 1 after its first archives were written (commit
 # ae85584): absent from older version-1 archives, so optional here.
@@ -236,6 +242,8 @@ SINCE_3 = ("cases/I_noise_floor", "cases/I_noise_sd", "cases/I_noise_walk", "cas
 # Only in adaptive campaigns (attribute adaptive_rounds > 0).
 ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
+# New in schema version 3: a version-2 archive has no row checksums (0: none).
+SINCE_3 = ("cases/row_checksum",)
 PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
@@ -264,6 +272,35 @@ def _noise_and_limits(out: dict, g: int, flux, floor, folded, contained) -> None
 
 class ArchiveError(Exception):
     """The file is missing, not HDF5, not a vibrobed archive, or inconsistent."""
+
+
+class CorruptRowsWarning(UserWarning):
+    """Committed case rows whose data no longer match their row checksum."""
+
+
+def _one_value(attrs, name: str, path: str):
+    """A root attribute that must be one value: an array or an empty one (a
+    foreign or damaged file) is refused, not read."""
+    value = attrs[name]
+    if not isinstance(value, (bytes, str, int, float, np.generic)) and np.ndim(value) != 0:
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a single value")
+    if type(value).__name__ == "Empty":
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a single value")
+    return value
+
+
+def _int_attr(attrs, name: str, path: str) -> int:
+    value = _one_value(attrs, name, path)
+    if isinstance(value, (bytes, str)) or not float(value).is_integer():
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not an integer")
+    return int(value)
+
+
+def _text_attr(attrs, name: str, path: str) -> str:
+    value = _one_value(attrs, name, path)
+    if not isinstance(value, (bytes, str, np.bytes_, np.str_)):
+        raise ArchiveError(f"'{path}' is corrupt: attribute '{name}' is not a string")
+    return _text(value)
 
 
 def _text(value) -> str:
@@ -438,7 +475,7 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 class Archive:
     """An open vibrobed archive (read only). Use as a context manager."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, verify: bool = True):
         import h5py  # Debian python3-h5py
 
         self.path = path
@@ -446,6 +483,8 @@ class Archive:
             raise ArchiveError(f"'{path}': no such file")
         if os.path.isdir(path):
             raise ArchiveError(f"'{path}' is a directory, not an archive")
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO would block the open for ever
+            raise ArchiveError(f"'{path}' is not a regular file (a FIFO, socket or device), not an archive")
         try:
             is_hdf5 = h5py.is_hdf5(path)
         except OSError as e:
@@ -462,18 +501,37 @@ class Archive:
             self.h5.close()
             raise
         self._cache: dict[str, np.ndarray] = {}
+        if verify:
+            try:
+                bad = self.corrupt_rows()
+            except ArchiveError:
+                self.h5.close()
+                raise
+            if len(bad):
+                warnings.warn(f"'{path}': {len(bad)} committed case row(s) no longer match their checksum "
+                              f"(case {', '.join(str(c) for c in bad[:20])}{' ...' if len(bad) > 20 else ''}): "
+                              "see 'vibrobed verify', recompute with 'vibrobed rerun --corrupt'",
+                              CorruptRowsWarning, stacklevel=3)
+
+    def corrupt_rows(self) -> list[int]:
+        """Committed (done or failed) cases whose row no longer matches cases/row_checksum
+        (and uncommitted ones that carry a checksum): vibrobed/row_checksum.py."""
+        try:
+            return row_checksum.corrupt_rows(self.h5, self.n_cases, self.status, _text)
+        except (ValueError, TypeError, KeyError, OSError) as e:
+            raise ArchiveError(f"'{self.path}' is corrupt: its row checksums cannot be checked ({e})") from None
 
     # -- opening ---------------------------------------------------------
     def _validate(self) -> None:
         attrs = self.h5.attrs
         if "format" not in attrs:
             raise ArchiveError(f"'{self.path}' is an HDF5 file but not a vibrobed archive (no 'format' attribute)")
-        fmt = _text(attrs["format"])
+        fmt = _text_attr(attrs, "format", self.path)
         if fmt != FORMAT_NAME:
             raise ArchiveError(f"'{self.path}' is not a vibrobed archive (format '{fmt}')")
         if "schema_version" not in attrs:
             raise ArchiveError(f"'{self.path}' is corrupt: missing attribute 'schema_version'")
-        version = int(attrs["schema_version"])
+        version = _int_attr(attrs, "schema_version", self.path)
         if version > SCHEMA_VERSION:
             raise ArchiveError(f"'{self.path}' has archive schema version {version}, newer than this reader "
                                f"({SCHEMA_VERSION}): use the tools of a newer vibrobed")
@@ -484,29 +542,30 @@ class Archive:
             if name not in attrs:
                 raise ArchiveError(f"'{self.path}' is corrupt or incomplete: missing attribute '{name}'")
         self.format = fmt
-        self.campaign_name = _text(attrs["campaign_name"])
-        self.campaign_seed = _text(attrs["campaign_seed"])
-        self.n_cases = int(attrs["cases"])
-        self.grid_points = int(attrs["grid_points"])
-        self.replicas = int(attrs["replicas"])
-        self.max_periods = int(attrs["max_periods"])
-        self.max_window = int(attrs["max_window"])
-        self.flow_nx = int(attrs["flow_nx"])
-        self.flow_nz = int(attrs["flow_nz"])
-        self.snapshot_frames = int(attrs["snapshot_frames"])
-        self.sub_particles = int(attrs["sub_particles"])
-        self.adaptive_rounds = int(attrs["adaptive_rounds"]) if "adaptive_rounds" in attrs else 0
-        axes = _text(attrs["axes"])
+        self.campaign_name = _text_attr(attrs, "campaign_name", self.path)
+        self.campaign_seed = _text_attr(attrs, "campaign_seed", self.path)
+        self.n_cases = _int_attr(attrs, "cases", self.path)
+        self.grid_points = _int_attr(attrs, "grid_points", self.path)
+        self.replicas = _int_attr(attrs, "replicas", self.path)
+        self.max_periods = _int_attr(attrs, "max_periods", self.path)
+        self.max_window = _int_attr(attrs, "max_window", self.path)
+        self.flow_nx = _int_attr(attrs, "flow_nx", self.path)
+        self.flow_nz = _int_attr(attrs, "flow_nz", self.path)
+        self.snapshot_frames = _int_attr(attrs, "snapshot_frames", self.path)
+        self.sub_particles = _int_attr(attrs, "sub_particles", self.path)
+        self.adaptive_rounds = _int_attr(attrs, "adaptive_rounds", self.path) if "adaptive_rounds" in attrs else 0
+        axes = _text_attr(attrs, "axes", self.path)
         self.axes: list[str] = axes.split("\n") if axes else []
         if self.n_cases < 0 or self.grid_points < 0 or self.max_periods < 1:
             raise ArchiveError(f"'{self.path}' has an inconsistent layout")
         for name in ("cases/status", "cases/grid_index", "cases/replica", "cases/gamma", "cases/omega",
                      "cases/dc", "grid/params"):
-            if name not in self.h5:
+            if name not in self.h5 or not hasattr(self.h5[name], "shape"):  # missing, or a group
                 raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
-        if self.h5["cases/status"].shape != (self.n_cases,):
+        if self.h5["cases/status"].shape != (self.n_cases,) or self.h5["cases/status"].dtype.kind not in "iu":
             raise ArchiveError(f"'{self.path}' is inconsistent: cases/status has shape "
-                               f"{self.h5['cases/status'].shape}, expected ({self.n_cases},)")
+                               f"{self.h5['cases/status'].shape} and type {self.h5['cases/status'].dtype}, "
+                               f"expected ({self.n_cases},) integers")
 
     def close(self) -> None:
         self.h5.close()
@@ -533,6 +592,8 @@ class Archive:
             if (name in SINCE_2 and self.schema_version < 2) or (name in SINCE_3 and self.schema_version < 3):
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
+            if name in SINCE_3 and self.schema_version < 3:
+                return np.zeros(self.n_cases, dtype=np.uint64)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
         ds = self.h5[name]
         if ds.dtype.kind == "S":
@@ -898,7 +959,9 @@ class Archive:
         return grid_frame(self)
 
 
-def open_archive(path: str) -> Archive:
+def open_archive(path: str, verify: bool = True) -> Archive:
     """Opens a vibrobed archive read-only (raises ArchiveError with a one-line
-    message when it is missing, not HDF5, not an archive or too new)."""
-    return Archive(path)
+    message when it is missing, not HDF5, not an archive or too new). With
+    `verify`, warns (CorruptRowsWarning) about committed case rows whose data no
+    longer match their row checksum."""
+    return Archive(path, verify=verify)
