@@ -14,9 +14,13 @@ add_library(vibrobed_core STATIC
   step_plan.cpp
   world.cpp
   forces/bonds.cpp
+  forces/columns.cpp
   forces/fields.cpp
   forces/pairs.cpp
   forces/walls.cpp
+  measure/bed_geometry.cpp
+  measure/bed_measurer.cpp
+  measure/bed_scalars.cpp
   measure/flow_tracker.cpp
   measure/stationarity.cpp
   measure/statistics.cpp
@@ -24,6 +28,9 @@ add_library(vibrobed_core STATIC
   measure/surface_level.cpp)
 add_library(vibrobed::core ALIAS vibrobed_core)
 target_include_directories(vibrobed_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+# Eigen (header only) for the stress tensors of the bed measurements; private:
+# no public core header includes it.
+target_link_libraries(vibrobed_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
 # The bitwise-determinism claims (same bits for any rank count, lane width and
 # -march) need the arithmetic exactly as written: no fused multiply-add
 # contraction, which GCC otherwise allows (-ffp-contract=fast) as soon as the

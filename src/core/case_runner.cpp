@@ -8,6 +8,7 @@
 #include <string>
 
 #include "vibrobed/core/initial_state.hpp"
+#include "vibrobed/core/measure/bed_measurer.hpp"
 #include "vibrobed/core/measure/flow_tracker.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
 #include "vibrobed/core/measure/statistics.hpp"
@@ -112,6 +113,8 @@ class CaseRun {
 
     std::optional<FlowTracker> flow;
     if (scene_.measure.flow) flow.emplace(scene_);
+    std::optional<BedMeasurer> bed;
+    if (scene_.measure.fields || scene_.measure.tube_force || scene_.measure.mouth_flux) bed.emplace(scene_, spp);
     Clock::time_point window_start = Clock::now();
     long window_steps = 0;
     for (long p = 0; p < periods; ++p) {
@@ -119,6 +122,7 @@ class CaseRun {
       if (p == transient) {
         window_start = Clock::now();
         if (flow) flow->Begin(world_);
+        if (bed) bed->Begin(world_);
       }
       for (long s = 0; s < spp; ++s) {
         world_.Step();
@@ -133,11 +137,17 @@ class CaseRun {
             flow->Track(world_);
             timer.Lap(Phase::kMeasure);
           }
+          if (bed) {
+            PhaseTimer timer(world_.mutable_profile());
+            bed->AfterStep(world_, s);
+            timer.Lap(Phase::kMeasure);
+          }
         }
         if (s + 1 == strobe_offset) Strobe(p, in_window, flow);
         maybe_snapshot(world_.step_count() - step0);
       }
       result_.steps = world_.step_count() - step0;
+      if (in_window && bed) bed->EndPeriod();
       if (in_window) result_.window_periods = static_cast<int>(p - transient + 1);
       if (auto torn = TornBetweenChecks()) {
         Fail(*torn + " in period " + std::to_string(p), result_.steps);
@@ -170,6 +180,7 @@ class CaseRun {
     }
     result_.status = CaseStatus::kDone;
     if (flow) Collect(*flow);
+    if (bed) result_.bed = bed->Finish();
   }
 
   void Strobe(long period, bool in_window, std::optional<FlowTracker>& flow) {

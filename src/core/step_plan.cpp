@@ -20,4 +20,14 @@ StepPlan StepPlan::For(const SceneDef& scene) {
   return plan;
 }
 
+double TubeDiscRadius(const SceneDef& scene) {
+  return scene.tube.wall_radius > 0.0 ? scene.tube.wall_radius : scene.vessel.wall_radius;
+}
+
+double TubeSpacing(const SceneDef& scene) { return scene.tube.spacing > 0.0 ? scene.tube.spacing : scene.vessel.spacing; }
+
+bool HasFlatTube(const SceneDef& scene) {
+  return scene.tube.enabled && scene.tube.columns && scene.tube.walls == WallKind::kFlat;
+}
+
 }  // namespace vibrobed

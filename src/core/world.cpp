@@ -54,6 +54,8 @@ World::World(const SceneDef& scene) : scene_(scene), plan_(StepPlan::For(scene))
   pair_rest_ = {kind_radius_[0] + kind_radius_[0], kind_radius_[0] + kind_radius_[1],
                 kind_radius_[1] + kind_radius_[1]};
   wall_rest_ = {kind_radius_[0] + scene.vessel.wall_radius, kind_radius_[1] + scene.vessel.wall_radius};
+  tube_rest_ = {kind_radius_[0] + TubeDiscRadius(scene), kind_radius_[1] + TubeDiscRadius(scene)};
+  tube_flat_ = HasFlatTube(scene);
   if (scene.run.integrator == Integrator::kGear) gear_.Resize(n);
   BuildBonds();
   BuildWalls();
@@ -99,13 +101,16 @@ void World::BuildWalls() {
     add(0.0, k * v.spacing, kExtensionBody);
     add(v.width, k * v.spacing, kExtensionBody);
   }
-  if (scene_.tube.enabled && scene_.tube.columns) {  // columns = false: the no-tube control
-    const int count = static_cast<int>(std::lround(scene_.tube.hc / v.spacing));
+  // columns = false: the no-tube control; flat columns are no discs (FlatColumnForces).
+  const bool tube_discs = scene_.tube.enabled && scene_.tube.columns && scene_.tube.walls == WallKind::kDiscs;
+  if (tube_discs) {
+    const double spacing = TubeSpacing(scene_);
+    const int count = static_cast<int>(std::lround(scene_.tube.hc / spacing));
     for (double side_x : {v.width / 2 - scene_.tube.dc / 2, v.width / 2 + scene_.tube.dc / 2}) {
-      for (int k = 0; k <= count; ++k) add(side_x, scene_.tube.hs + k * v.spacing, kTubeBody);
+      for (int k = 0; k <= count; ++k) add(side_x, scene_.tube.hs + k * spacing, kTubeBody);
     }
   }
-  body_active_ = {true, false, scene_.tube.enabled && scene_.tube.columns};
+  body_active_ = {true, false, tube_discs};
   vessel_wall_discs_ = true;
 }
 
@@ -276,7 +281,7 @@ void World::RebuildLabWalls() {
     any |= select_fixed_[b];
   }
   if (any || neighbours_.second_wall().size() > 0) {
-    neighbours_.BuildSecondWalls(p_, walls_, offsets_, select_fixed_, scene_.vessel.wall_radius, scene_.neighbour.skin);
+    neighbours_.BuildSecondWalls(p_, walls_, offsets_, select_fixed_, TubeDiscRadius(scene_), scene_.neighbour.skin);
   }
   x_at_lab_build_ = p_.x;
   z_at_lab_build_ = p_.z;
@@ -319,8 +324,9 @@ void World::ComputeForcesImpl(PhaseTimer& timer) {
 
   const BodyState bodies{body_z_.data(), body_vz_.data()};
   WallDiscForces<kEnergy, kMonitor>(p_, walls_, neighbours_.wall(), wall_rest_, bodies, contact_law_, sums, monitors_);
-  WallDiscForces<kEnergy, kMonitor>(p_, walls_, neighbours_.second_wall(), wall_rest_, bodies, contact_law_, sums,
+  WallDiscForces<kEnergy, kMonitor>(p_, walls_, neighbours_.second_wall(), tube_rest_, bodies, contact_law_, sums,
                                     monitors_);
+  if (tube_flat_) FlatColumnForces<kEnergy, kMonitor>(p_, FlatColumnsOf(scene_), contact_law_, sums, monitors_);
   const double vessel_z = body_z_[kVesselBody];
   const double vessel_vz = body_vz_[kVesselBody];
   if (scene_.vessel.walls == WallKind::kFlat) {

@@ -19,6 +19,15 @@ std::optional<KeyProblem> CheckLists(const SceneDef& def, const ListedNames& lis
     return KeyProblem{"scene.measurements",
                       "measurement \"snapshots\" needs [measure] snapshot_every > 0 or snapshot_phases"};
   }
+  if (def.tube.enabled && def.neighbour.method == NeighbourMethod::kBruteForce &&
+      TubeDiscRadius(def) != def.vessel.wall_radius) {
+    return KeyProblem{"tube.wall_radius", "a tube radius other than vessel.wall_radius needs neighbour.method = "
+                                          "\"verlet_list\" (the brute-force oracle has one wall radius)"};
+  }
+  if ((def.measure.fields || def.measure.tube_force || def.measure.mouth_flux) && !def.tube.enabled) {
+    return KeyProblem{"scene.measurements",
+                      "measurements \"fields\", \"tube_force\" and \"mouth_flux\" need a [tube] section"};
+  }
   return std::nullopt;
 }
 
@@ -47,7 +56,7 @@ std::optional<KeyProblem> CheckRun(const SceneDef& def) {
 
 std::optional<KeyProblem> CheckTube(const SceneDef& def) {
   if (!def.tube.enabled) return std::nullopt;
-  const double outer = def.tube.dc + 2.0 * def.vessel.wall_radius;
+  const double outer = def.tube.dc + 2.0 * TubeDiscRadius(def);
   if (outer >= def.vessel.width) {
     return KeyProblem{"tube.dc", fmt::format("Dc wider than the vessel: tube.dc + 2 vessel.wall_radius = {:.6g} "
                                              ">= vessel.width = {:.6g}",

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "vibrobed/core/measure/bed_measures.hpp"
 #include "vibrobed/scene/input_limits.hpp"
 
 namespace vibrobed::scene::detail {
@@ -185,8 +186,9 @@ bool Listed(const std::vector<std::string>& names, std::string_view name) {
 
 const std::vector<std::string> kEffectNames = {"vibration", "bottom_plate",     "side_containment",
                                                "gravity",   "internal_damping", std::string(kTubeEffect)};
-const std::vector<std::string> kMeasurementNames = {"delta_z", "flow", "monitors", "energy",
-                                                    std::string(kSnapshotsMeasurement)};
+const std::vector<std::string> kMeasurementNames = {"delta_z",    "flow",       "monitors",
+                                                    "energy",     "fields",     "tube_force",
+                                                    "mouth_flux", std::string(kSnapshotsMeasurement)};
 
 void ApplyEffects(SceneDef& d, const toml::node& n) {
   const std::vector<std::string> names = NameList(n, kEffectNames, "effect");
@@ -204,6 +206,9 @@ void ApplyMeasurements(SceneDef& d, const toml::node& n) {
   d.measure.flow = Listed(names, "flow");
   d.measure.monitors = Listed(names, "monitors");
   d.measure.energy = Listed(names, "energy");
+  d.measure.fields = Listed(names, "fields");
+  d.measure.tube_force = Listed(names, "tube_force");
+  d.measure.mouth_flux = Listed(names, "mouth_flux");
   // "snapshots": needs snapshot_every > 0 or snapshot_phases (checked across fields).
 }
 
@@ -223,6 +228,8 @@ const std::array kShapes = {std::pair{std::string_view("poeschel"), GrainShape::
 const std::array kWalls = {std::pair{std::string_view("discs"), WallKind::kDiscs},
                            std::pair{std::string_view("flat"), WallKind::kFlat},
                            std::pair{std::string_view("none"), WallKind::kNone}};
+const std::array kTubeWalls = {std::pair{std::string_view("discs"), WallKind::kDiscs},
+                               std::pair{std::string_view("flat"), WallKind::kFlat}};
 const std::array kIntegrators = {std::pair{std::string_view("verlet"), Integrator::kVerlet},
                                  std::pair{std::string_view("gear"), Integrator::kGear}};
 const std::array kMethods = {std::pair{std::string_view("verlet_list"), NeighbourMethod::kVerletList},
@@ -260,6 +267,9 @@ const auto kKeys = std::to_array<KeySpec>({
     {"tube", "hs", [](SceneDef& d, N n) { d.tube.hs = NonNegative(n); }},
     {"tube", "hc", [](SceneDef& d, N n) { d.tube.hc = Positive(n); }},
     {"tube", "columns", [](SceneDef& d, N n) { d.tube.columns = Bool(n); }},
+    {"tube", "walls", [](SceneDef& d, N n) { d.tube.walls = Choice(n, kTubeWalls, "tube wall kind"); }},
+    {"tube", "wall_radius", [](SceneDef& d, N n) { d.tube.wall_radius = Positive(n); }},
+    {"tube", "spacing", [](SceneDef& d, N n) { d.tube.spacing = Positive(n); }},
 
     {"plate", "k", [](SceneDef& d, N n) { d.plate.k = NonNegative(n); }},
     {"containment", "k", [](SceneDef& d, N n) { d.containment.k = NonNegative(n); }},
@@ -293,6 +303,9 @@ const auto kKeys = std::to_array<KeySpec>({
     {"measure", "snapshot_every", [](SceneDef& d, N n) { d.measure.snapshot_every = NonNegativeInt(n); }},
     {"measure", "snapshot_phases", ApplySnapshotPhases},
     {"measure", "strobe_phase", [](SceneDef& d, N n) { d.measure.strobe_phase = Phase(n); }},
+    {"measure", "phases", [](SceneDef& d, N n) { d.measure.phases = IntIn(n, 1, kMaxMeasurePhases); }},
+    {"measure", "field_cell", [](SceneDef& d, N n) { d.measure.field_cell = AtLeast(n, 1.0, "cells of at least 1"); }},
+    {"measure", "region_height", [](SceneDef& d, N n) { d.measure.region_height = Positive(n); }},
 });
 
 const KeySpec* Find(std::string_view section, std::string_view key) {

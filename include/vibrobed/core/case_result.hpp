@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "vibrobed/core/measure/bed_measures.hpp"
 #include "vibrobed/core/particles.hpp"
 #include "vibrobed/core/profile.hpp"
 
@@ -83,6 +84,9 @@ struct CaseResult {
   int flow_nx = 0, flow_nz = 0;
   double flow_cell = 0.0;
   std::vector<double> flow_jx, flow_jz, displacement_x, displacement_z;
+
+  // Bed fields, tube force, mouth flux (only the named ones; phases = 0: none).
+  BedMeasures bed;
 
   CaseMonitors monitors;
   std::vector<Snapshot> snapshots;

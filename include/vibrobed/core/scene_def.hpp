@@ -74,6 +74,12 @@ struct TubeDef {
   // false: the columns are not simulated, but dc, hs and hc still say where
   // delta z is measured. The no-tube control of a tube case.
   bool columns = true;
+  // The tube's own walls, independent of the vessel's (docs/MODEL.md §3):
+  // "discs", columns of sub-particles (rough: their spacing sets the
+  // roughness), or "flat", smooth flat columns of half-thickness wall_radius.
+  WallKind walls = WallKind::kDiscs;
+  double wall_radius = 0.0;  // 0: vessel.wall_radius
+  double spacing = 0.0;      // 0: vessel.spacing (discs only)
 };
 
 // One-sided, undamped plate F_z = k' max(0, z_bottom - z) on sub-particle centres.
@@ -134,7 +140,22 @@ struct MeasureDef {
   int snapshot_every = 0;               // snapshot of all sub-particles every K periods, 0: never
   std::vector<double> snapshot_phases;  // phases in [0, 1) of every period to snapshot at
   double strobe_phase = 0.0;            // phase of the stroboscopic sample
+  // Bed fields (core/measure/bed_measures.hpp, docs/MEASUREMENTS.md); each needs a tube.
+  bool fields = false;           // regions and per-cell packing, temperature, stress
+  bool tube_force = false;       // force of the grains on the columns' inner and outer faces
+  bool mouth_flux = false;       // vertical grain flux through the tube's lower opening
+  int phases = 4;                // phase samples (fields) and phase bins (forces, flux) per period
+  double field_cell = 6.0;       // cell size of the per-cell fields, lab frame
+  double region_height = 24.0;   // inside and outside regions span [Hs, Hs + region_height]
 };
+
+// Radius and spacing of the tube's wall sub-particles (tube.wall_radius,
+// tube.spacing; 0 there: the vessel's), in step_plan.cpp.
+struct SceneDef;
+double TubeDiscRadius(const SceneDef& scene);
+double TubeSpacing(const SceneDef& scene);
+// The tube has flat (smooth) columns in the simulation.
+bool HasFlatTube(const SceneDef& scene);
 
 struct SceneDef {
   std::string name = "unnamed";

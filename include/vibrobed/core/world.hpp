@@ -166,6 +166,8 @@ class World {
   std::array<double, 2> kind_radius_{};
   std::array<double, 3> pair_rest_{};
   std::array<double, 2> wall_rest_{};
+  std::array<double, 2> tube_rest_{};  // the tube's disc columns (the lab-fixed wall list)
+  bool tube_flat_ = false;             // the smooth tube: flat columns, no tube discs
   bool vessel_wall_discs_ = false;  // the scene has disc walls moving with the vessel
   // Scratch of the force loops and the list builds, reused every step.
   std::vector<std::int32_t> contact_;

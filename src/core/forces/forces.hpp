@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -58,6 +59,48 @@ void WallDiscForces(ParticleArrays& p, const WallDiscs& walls, const PairList& w
 template <bool kEnergy, bool kMonitor>
 void FlatWallForces(ParticleArrays& p, double width, double vessel_z, double vessel_vz, const SpringDashpot& law,
                     ForceSums& sums, ForceMonitors& monitors);
+
+// The smooth tube's two flat columns (lab frame): centre lines at x[0], x[1]
+// from z0 to z1, half-thickness radius.
+struct FlatColumns {
+  double x[2] = {0.0, 0.0};
+  double z0 = 0.0, z1 = 0.0, radius = 0.0;
+};
+struct ColumnContactPoint {
+  double nx = 0.0, nz = 0.0;  // unit vector from the sub-particle to the closest point of the centre line
+  double px = 0.0, pz = 0.0;  // that closest point
+  double stretch = 0.0;       // d - (r + radius) < 0
+};
+// Whether a sub-particle at (x, z) of radius r touches column c.
+inline bool FlatColumnContact(const FlatColumns& columns, int c, double x, double z, double r,
+                              ColumnContactPoint& out) {
+  const double rest = r + columns.radius;
+  const double dx = columns.x[c] - x;
+  if (dx >= rest || -dx >= rest) return false;
+  const double pz = z < columns.z0 ? columns.z0 : (z > columns.z1 ? columns.z1 : z);
+  const double dz = pz - z;
+  const double d2 = dx * dx + dz * dz;
+  if (d2 >= rest * rest || d2 < kMinDistance2) return false;
+  const double d = std::sqrt(d2);
+  out = {dx / d, dz / d, columns.x[c], pz, d - rest};
+  return true;
+}
+
+// The flat columns of a scene whose tube.walls is "flat".
+inline FlatColumns FlatColumnsOf(const SceneDef& scene) {
+  FlatColumns c;
+  c.x[0] = scene.vessel.width / 2 - scene.tube.dc / 2;
+  c.x[1] = scene.vessel.width / 2 + scene.tube.dc / 2;
+  c.z0 = scene.tube.hs;
+  c.z1 = scene.tube.hs + scene.tube.hc;
+  c.radius = TubeDiscRadius(scene);
+  return c;
+}
+
+// Contacts with the smooth tube's columns (at rest).
+template <bool kEnergy, bool kMonitor>
+void FlatColumnForces(ParticleArrays& p, const FlatColumns& columns, const SpringDashpot& law, ForceSums& sums,
+                      ForceMonitors& monitors);
 
 // Soft plate below the vessel's bottom line (linear spring kp).
 template <bool kEnergy, bool kMonitor>
