@@ -108,6 +108,15 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
                    {"energy_residual", Number(m.energy_residual)},
                    {"neighbour_builds", m.neighbour_builds}};
   j["profile_s"] = profile;
+  // The bed measurements the scene named (absent when none was): window means and sems.
+  if (r.bed.phases > 0) {
+    j["bed_phases"] = r.bed.phases;
+    for (const BedScalar& s : BedScalars()) {
+      if (!s.Measured(r.bed)) continue;
+      j[s.name] = Number(s.Of(r.bed).mean);
+      j[s.name + "_sem"] = Number(s.Of(r.bed).sem);
+    }
+  }
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "bed_status.hpp"
 #include "commands.hpp"
 #include "json_summary.hpp"
 #include "vibrobed/archive/archive.hpp"
@@ -149,6 +150,7 @@ int PrintStatus(const std::string& path, bool json) {
     if (flagged > 0) state += fmt::format(", {} of {} grid points flagged", flagged, agg.size());
     if (counts[3] > 0) state += fmt::format(", {} cases failed", counts[3]);
     const std::string name = a.RootAttribute("campaign_name");
+    const std::vector<std::vector<BedGridValue>> bed = BedByGridPoint(a, s, l.grid_points);
     if (json) {
       Json j;
       j["archive"] = path;
@@ -218,6 +220,7 @@ int PrintStatus(const std::string& path, bool json) {
         row["memory_p"] = Number(r.memory_p);
         row["flags"] = archive::AggregateFlagNames(r.flags);
         row["flag_bits"] = r.flags;
+        if (g < bed.size() && !bed[g].empty()) row["bed"] = BedStatusJson(bed[g]);
         if (l.adaptive_rounds > 0) {
           const LastDecision& d = last[g];
           row["adaptive"] = d.round < 0 ? Json(nullptr)
@@ -289,6 +292,11 @@ int PrintStatus(const std::string& path, bool json) {
                                                                  last[g].round).c_str());
       }
       std::printf("\n");
+    }
+    {
+      std::vector<std::string> labels;
+      for (std::size_t g = 0; g < agg.size(); ++g) labels.push_back(ParamLabel(l.axis_keys, grid_values(g)));
+      std::printf("%s", BedStatusText(bed, labels).c_str());
     }
     std::printf("\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "
                 "its p (2.2)\n");

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "aggregate_columns.hpp"
+#include "bed_columns.hpp"
 #include "archive_handles.hpp"
 #include "column_storage.hpp"
 #include "h5_util.hpp"
@@ -90,6 +91,9 @@ void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, c
     row("cases/flow_jz", r.flow_jz);
     row("cases/displacement_x", r.displacement_x);
     row("cases/displacement_z", r.displacement_z);
+  }
+  if (layout_.schema_version >= kBedColumnsSince) {
+    ForEachBedValue(r, f64, row);
   }
   const std::vector<double> overlap(r.monitors.max_overlap.begin(), r.monitors.max_overlap.end());
   row("cases/max_overlap", overlap);

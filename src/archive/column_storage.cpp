@@ -68,6 +68,8 @@ std::vector<hsize_t> DimsOf(ColumnShape shape, const Layout& l) {
       return {1};
     case ColumnShape::kAdaptive:
       return {static_cast<hsize_t>(l.adaptive_rounds), static_cast<hsize_t>(l.grid_points)};
+    case ColumnShape::kCaseMeasurePhases:
+      return {n, static_cast<hsize_t>(kMaxMeasurePhases)};
   }
   return {n};
 }

@@ -1,11 +1,21 @@
 #include "schema.hpp"
 
+#include "bed_columns.hpp"
+
 namespace vibrobed::archive {
+namespace {
+// The bed measurements' columns follow the table below (bed_columns.cpp binds them).
+std::vector<Column> WithBedColumns(std::vector<Column> columns) {
+  const std::vector<Column>& bed = BedColumns();
+  columns.insert(columns.end(), bed.begin(), bed.end());
+  return columns;
+}
+}  // namespace
 
 const std::vector<Column>& Columns() {
   using T = ColumnType;
   using S = ColumnShape;
-  static const std::vector<Column> columns = {
+  static const std::vector<Column> columns = WithBedColumns({
       // Plan: known at creation.
       {"cases/case_id", T::kI64, S::kCases, "1", "case id: its row; stable once written"},
       {"cases/grid_index", T::kI64, S::kCases, "1", "row of /grid/params this case belongs to"},
@@ -164,7 +174,7 @@ const std::vector<Column>& Columns() {
       {"runs/setup_s", T::kF64, S::kRuns, "s", "parsing, planning and creating or opening the archive"},
       {"runs/finalise_s", T::kF64, S::kRuns, "s", "final flush, aggregates and close"},
       {"runs/scheduler_busy_s", T::kF64, S::kRuns, "s", "master time spent dispatching and receiving (without sleeps)"},
-  };
+  });
   return columns;
 }
 

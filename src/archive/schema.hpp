@@ -24,6 +24,7 @@ enum class ColumnShape {
   kAttempts,            // [attempts], extensible
   kRuns,                // [runs], extensible
   kAdaptive,            // [adaptive_rounds, grid_points], only in adaptive campaigns
+  kCaseMeasurePhases,   // [cases, kMaxMeasurePhases] (bed_columns.hpp)
 };
 
 struct Column {

@@ -189,7 +189,7 @@ def bad_files(work, campaign_archive) -> dict[str, tuple[Path, str]]:
     newer = d / "newer.h5"
     shutil.copy(campaign_archive, newer)
     with h5py.File(newer, "r+") as f:
-        f.attrs.modify("schema_version", np.int64(3))
+        f.attrs.modify("schema_version", np.int64(4))  # one above the reader's 3
     return {
         "missing": (d / "does_not_exist.h5", "no such file"),
         "text": (text, "not an HDF5 file"),

@@ -45,7 +45,7 @@ def test_archive_md_documents_every_dataset():
 
 def test_open_campaign_archive(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
-        assert a.format == "vibrobed-archive" and a.schema_version == 2
+        assert a.format == "vibrobed-archive" and a.schema_version == va.SCHEMA_VERSION
         assert a.campaign_name == "toolstest"
         assert a.axes == ["drive.gamma", "tube.dc"]
         assert (a.n_cases, a.grid_points, a.replicas) == (CAMPAIGN_CASES, CAMPAIGN_GRID, 2)

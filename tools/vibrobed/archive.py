@@ -24,13 +24,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import bed_schema as _bed_schema
+
 try:  # Python >= 3.11
     import tomllib
 except ImportError:  # pragma: no cover
     tomllib = None
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 PENDING, RUNNING, DONE, FAILED, RESERVED = 0, 1, 2, 3, 4
 STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed", RESERVED: "reserved"}
@@ -219,6 +221,9 @@ SINCE_2 = tuple(k for k in SCHEMA if k.startswith(("adaptive/", "aggregates/requ
                                                    "aggregates/I_halves_p", "aggregates/memory", "aggregates/flags",
                                                    "cases/modified", "cases/stationarity_flags")) or
                 k.endswith(("_inefficiency", "_drift_z", "_halves_diff", "_transient", "I_period_sem")))
+# New in schema version 3: the bed measurements (vibrobed.bed_schema), kept apart from SCHEMA because
+# src/archive/bed_columns.cpp generates them; read as missing values from older archives.
+BED_SCHEMA = _bed_schema.schema()
 # Only in adaptive campaigns (attribute adaptive_rounds > 0).
 ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
@@ -487,7 +492,8 @@ class Archive:
     def read(self, name: str) -> np.ndarray:
         """A documented dataset, whole (e.g. 'cases/I', 'aggregates/done');
         fixed-length string datasets come back as lists of str."""
-        if name not in SCHEMA and name not in PROVENANCE_TEXTS and not self._is_dataset(name):
+        if (name not in SCHEMA and name not in BED_SCHEMA and name not in PROVENANCE_TEXTS and
+                not self._is_dataset(name)):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name in self._cache:
             return self._cache[name]
@@ -499,6 +505,9 @@ class Archive:
             if name in SINCE_2 and self.schema_version < 2:
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
+            if name in BED_SCHEMA and self.schema_version < _bed_schema.SINCE:
+                shape = BED_SCHEMA[name][0]
+                return np.full((self.n_cases, _bed_schema.MAX_PHASES) if "," in shape else self.n_cases, np.nan)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
         ds = self.h5[name]
         if ds.dtype.kind == "S":
@@ -525,7 +534,7 @@ class Archive:
         name = column if column.startswith("cases/") else "cases/" + column
         if name in self._cache:
             return self._cache[name][case_id]
-        if name not in SCHEMA and not self._is_dataset(name):
+        if name not in SCHEMA and name not in BED_SCHEMA and not self._is_dataset(name):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name not in self.h5:
             if name in SNAPSHOT_DATASETS:

@@ -23,7 +23,7 @@ struct ArchiveHandles;
 }  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 inline constexpr std::size_t kReasonLength = 256;
 inline constexpr std::size_t kHostLength = 64;
 inline constexpr std::size_t kCommandLength = 1024;
