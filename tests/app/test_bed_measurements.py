@@ -54,13 +54,15 @@ def test_archive_holds_the_json_values_bit_for_bit(bed_case):
 
 def test_python_reader_and_status_show_them(bed_case):
     summary, out, directory = bed_case
-    sys.path.insert(0, str(SOURCE_DIR / "tools"))
-    import vibrobed.archive as va
-
-    with va.open_archive(str(out)) as a:
-        for name in va.BED_SCHEMA:  # every dataset the reader documents is in a fresh archive
-            a.read(name)
-        assert a.case("packing_fraction_bulk")[0] == summary["packing_fraction_bulk"]
+    # The reader in its own interpreter (tools/ on PYTHONPATH): every dataset it documents is in a fresh archive.
+    check = ("import sys, vibrobed.archive as va\n"
+             "with va.open_archive(sys.argv[1]) as a:\n"
+             "    [a.read(n) for n in va.BED_SCHEMA]\n"
+             "    print(repr(float(a.case('packing_fraction_bulk')[0])))\n")
+    r = subprocess.run([sys.executable, "-c", check, str(out)], capture_output=True, text=True,
+                       env={"PYTHONPATH": str(SOURCE_DIR / "tools")})
+    assert r.returncode == 0, r.stderr
+    assert float(r.stdout) == summary["packing_fraction_bulk"]
     r = vibrobed("status", "--json", out, cwd=directory)
     assert r.code == 0, r
     bed = json.loads(r.out)["aggregates"][0]["bed"]

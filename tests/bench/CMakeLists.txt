@@ -4,6 +4,11 @@ add_executable(core_bench core_bench.cpp)
 target_link_libraries(core_bench PRIVATE vibrobed_core benchmark::benchmark)
 target_compile_options(core_bench PRIVATE -O3)
 
+# What each bed measurement costs (docs/MEASUREMENTS.md).
+add_executable(bed_bench bed_bench.cpp)
+target_link_libraries(bed_bench PRIVATE vibrobed_core benchmark::benchmark)
+target_compile_options(bed_bench PRIVATE -O3)
+
 # Per-phase step profile, rebuild frequency and cost per pair of one scene.
 add_executable(step_profile step_profile.cpp)
 target_link_libraries(step_profile PRIVATE vibrobed_core)

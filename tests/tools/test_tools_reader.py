@@ -82,13 +82,14 @@ def test_every_dataset_is_documented_and_shaped(campaign_archive, snapshot_archi
         with va.open_archive(str(path)) as a:
             present = []
             a.h5.visititems(lambda n, o: present.append(n) if isinstance(o, h5py.Dataset) else None)
-            undocumented = set(present) - set(va.SCHEMA) - set(va.PROVENANCE_TEXTS)
+            undocumented = set(present) - set(va.SCHEMA) - set(va.BED_SCHEMA) - set(va.PROVENANCE_TEXTS)
             assert not undocumented, f"{path.name}: datasets not in the schema: {undocumented}"
             dims = {"cases": a.n_cases, "axes": max(1, len(a.axes)), "max_periods": a.max_periods,
                     "max_window": a.max_window, "flow_nx": a.flow_nx, "flow_nz": a.flow_nz,
                     "snapshot_frames": a.snapshot_frames, "sub_particles": a.sub_particles,
                     "grid_points": a.grid_points, "adaptive_rounds": a.adaptive_rounds}
-            for name, (shape, units) in va.SCHEMA.items():
+            # The bed measurements' generated datasets too: names, units and shapes as the C++ writes them.
+            for name, (shape, units) in {**va.SCHEMA, **va.BED_SCHEMA}.items():
                 if name in va.SNAPSHOT_DATASETS and not snapshots:
                     assert name not in a.h5
                     continue
