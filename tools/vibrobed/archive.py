@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import row_checksum
+from . import bed_schema as _bed_schema
 
 try:  # Python >= 3.11
     import tomllib
@@ -235,15 +236,19 @@ SINCE_2 = tuple(k for k in SCHEMA if k.startswith(("adaptive/", "aggregates/requ
                                                    "aggregates/I_halves_p", "aggregates/memory", "aggregates/flags",
                                                    "cases/modified", "cases/stationarity_flags")) or
                 k.endswith(("_inefficiency", "_drift_z", "_halves_diff", "_transient", "I_period_sem")))
-# New in schema version 3 (since = 3): the noise floor of I and the model-limit monitors.
+# New in schema version 3 (since = 3): the noise floor of I, the model-limit monitors and the row checksums.
 SINCE_3 = ("cases/I_noise_floor", "cases/I_noise_sd", "cases/I_noise_walk", "cases/folded_fraction",
            "cases/containment_per_period", "aggregates/I_noise_floor_mean", "aggregates/I_excess_mean",
-           "aggregates/I_excess_sem", "aggregates/folded_fraction_mean", "aggregates/containment_per_period_mean")
+           "aggregates/I_excess_sem", "aggregates/folded_fraction_mean", "aggregates/containment_per_period_mean",
+           "cases/row_checksum")
+# New in schema version 3: the bed measurements (vibrobed.bed_schema), kept apart from SCHEMA because
+# src/archive/bed_columns.cpp generates them; read as missing values from older archives.
+BED_SCHEMA = _bed_schema.schema()
 # Only in adaptive campaigns (attribute adaptive_rounds > 0).
 ADAPTIVE_DATASETS = tuple(k for k in SCHEMA if k.startswith("adaptive/"))
 SNAPSHOT_DATASETS = tuple(k for k in SCHEMA if k.startswith("cases/snapshot_"))
 # New in schema version 3: a version-2 archive has no row checksums (0: none).
-SINCE_3 = ("cases/row_checksum",)
+CHECKSUM_SINCE_3 = ("cases/row_checksum",)
 PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
@@ -580,7 +585,8 @@ class Archive:
     def read(self, name: str) -> np.ndarray:
         """A documented dataset, whole (e.g. 'cases/I', 'aggregates/done');
         fixed-length string datasets come back as lists of str."""
-        if name not in SCHEMA and name not in PROVENANCE_TEXTS and not self._is_dataset(name):
+        if (name not in SCHEMA and name not in BED_SCHEMA and name not in PROVENANCE_TEXTS and
+                not self._is_dataset(name)):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name in self._cache:
             return self._cache[name]
@@ -589,11 +595,14 @@ class Archive:
                 raise ArchiveError(f"'{self.path}' has no snapshots (snapshot_frames = {self.snapshot_frames})")
             if name in ADAPTIVE_DATASETS:
                 raise ArchiveError(f"'{self.path}' is not an adaptive campaign (no /adaptive decisions)")
+            if name in CHECKSUM_SINCE_3 and self.schema_version < 3:
+                return np.zeros(self.n_cases, dtype=np.uint64)
             if (name in SINCE_2 and self.schema_version < 2) or (name in SINCE_3 and self.schema_version < 3):
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
-            if name in SINCE_3 and self.schema_version < 3:
-                return np.zeros(self.n_cases, dtype=np.uint64)
+            if name in BED_SCHEMA and self.schema_version < _bed_schema.SINCE:
+                shape = BED_SCHEMA[name][0]
+                return np.full((self.n_cases, _bed_schema.MAX_PHASES) if "," in shape else self.n_cases, np.nan)
             raise ArchiveError(f"'{self.path}' is corrupt or incomplete: dataset '{name}' is missing")
         ds = self.h5[name]
         if ds.dtype.kind == "S":
@@ -620,7 +629,7 @@ class Archive:
         name = column if column.startswith("cases/") else "cases/" + column
         if name in self._cache:
             return self._cache[name][case_id]
-        if name not in SCHEMA and not self._is_dataset(name):
+        if name not in SCHEMA and name not in BED_SCHEMA and not self._is_dataset(name):
             raise ArchiveError(f"'{name}' is not a dataset of archive schema version {SCHEMA_VERSION}")
         if name not in self.h5:
             if name in SNAPSHOT_DATASETS:
