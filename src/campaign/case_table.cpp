@@ -55,6 +55,7 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign, const ExistingRows* ex
   CaseTable table;
   const std::vector<std::vector<int>> full = FullGrid(campaign);
   std::vector<std::vector<double>> full_params;
+  full_params.reserve(full.size());
   for (const auto& index : full) full_params.push_back(ParamsOf(campaign, index));
   // Grid order: the existing grid points first, as they are, then the rest.
   std::vector<std::size_t> order;
@@ -114,35 +115,9 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign, const ExistingRows* ex
   return table;
 }
 
-namespace {
-bool OverrideMatches(const scene::CampaignDef& campaign, const scene::CaseOverride& o, const PlannedCase& c) {
-  for (const auto& [key, value] : o.where) {
-    for (std::size_t a = 0; a < campaign.axes.size(); ++a) {
-      if (campaign.axes[a].key != key) continue;
-      const scene::AxisValue& mine = campaign.axes[a].values[c.value_index[a]];
-      if (mine.is_number != value.is_number) return false;
-      if (mine.is_number ? mine.number != value.number : mine.toml_text != value.toml_text) return false;
-    }
-  }
-  return true;
-}
-}  // namespace
-
 SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned,
                         const std::vector<std::pair<std::string, std::string>>& extra) {
-  scene::SceneDocument doc = scene::SceneDocument::FromText(campaign.scene_text, campaign.scene_file.string());
-  const std::string origin = campaign.file.string();
-  for (const auto& [key, value] : campaign.set) doc.Set(key, value, origin + " [set]");
-  for (std::size_t a = 0; a < campaign.axes.size(); ++a) {
-    doc.Set(campaign.axes[a].key, campaign.axes[a].values[planned.value_index[a]].toml_text, origin + " [axes]");
-  }
-  for (const auto& o : campaign.overrides) {
-    if (!OverrideMatches(campaign, o, planned)) continue;
-    for (const auto& [key, value] : o.set) doc.Set(key, value, origin + ":" + std::to_string(o.line) + " [[override]]");
-  }
-  for (const auto& [key, value] : extra) doc.Set(key, value, "rerun --set");
-  doc.Set("run.seed", std::to_string(planned.seed), "case seed");
-  return doc.Build();
+  return scene::BuildCaseScene(campaign, planned.value_index, planned.seed, extra);
 }
 
 }  // namespace vibrobed::campaign

@@ -43,8 +43,9 @@ CaseTable ExpandCases(const scene::CampaignDef& campaign, const ExistingRows* ex
 // line; numbers in their shortest round-trip form (5 and 5.0 are one value).
 std::string CanonicalParams(const scene::CampaignDef& campaign, const std::vector<int>& value_index);
 
-// The case's scene: base scene, the campaign's [set], the axis values, the
-// matching [[override]]s, `extra` (rerun --set) and the case seed. Throws scene::InputError.
+// The case's scene (scene::BuildCaseScene at the case's axis values and seed):
+// base scene, the campaign's [set], the axis values, the matching
+// [[override]]s, `extra` (rerun --set) and the case seed. Throws scene::InputError.
 SceneDef BuildCaseScene(const scene::CampaignDef& campaign, const PlannedCase& planned,
                         const std::vector<std::pair<std::string, std::string>>& extra = {});
 

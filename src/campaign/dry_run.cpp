@@ -35,12 +35,14 @@ int DryRun(const std::string& campaign_file, const std::optional<std::string>& o
       for (const auto& v : axis.values) values += (values.empty() ? "" : ", ") + v.toml_text;
       std::printf("  axis    %s = [%s] (%zu values)\n", axis.key.c_str(), values.c_str(), axis.values.size());
     }
-    for (const auto& [key, value] : def.set) std::printf("  set     %s = %s\n", key.c_str(), value.c_str());
+    for (const scene::SceneSetting& s : def.set)
+      std::printf("  set     %s = %s\n", s.key.c_str(), s.value.text().c_str());
     if (!def.overrides.empty()) std::printf("  %zu [[override]] table(s)\n", def.overrides.size());
     if (def.adaptive.enabled) {
       const auto& a = def.adaptive;
-      std::printf("replicas  adaptive: %d per grid point first, then +%d per round up to %d while the sem of delta z > %g",
-                  a.min_replicas, a.batch, a.max_replicas, a.target_sem_delta_z);
+      std::printf(
+          "replicas  adaptive: %d per grid point first, then +%d per round up to %d while the sem of delta z > %g",
+          a.min_replicas, a.batch, a.max_replicas, a.target_sem_delta_z);
       if (a.target_sem_I > 0) std::printf(" or the sem of I > %g", a.target_sem_I);
       std::printf("; a grid point stops after %d failed replicas\n",
                   a.max_failures >= 0 ? a.max_failures : std::max(2, a.max_replicas / 4));
@@ -51,15 +53,17 @@ int DryRun(const std::string& campaign_file, const std::optional<std::string>& o
                   static_cast<unsigned long long>(def.seed));
       std::printf("cases     %zu\n", requested);
     }
-    if (unbuildable) std::printf("warning   %zu case(s) have a scene that fails to build: they will fail\n", unbuildable);
+    if (unbuildable)
+      std::printf("warning   %zu case(s) have a scene that fails to build: they will fail\n", unbuildable);
     const double one_worker_s = cost / kPlanThroughput;
     std::printf("cost      %.3g sub-particle steps (largest case %.3g)", cost, max_cost);
     if (def.adaptive.enabled) std::printf(", at most %.3g", all_cost);
     std::printf("\n");
-    std::printf("time      about %s on one worker, %s on 4 workers (mpirun -n 5), at %.0f M sub-particle steps/s "
-                "per worker (docs/PERFORMANCE.md; a loaded machine is slower)\n",
-                FormatDuration(one_worker_s).c_str(), FormatDuration(std::max(one_worker_s / 4, max_cost / kPlanThroughput)).c_str(),
-                kPlanThroughput / 1e6);
+    std::printf(
+        "time      about %s on one worker, %s on 4 workers (mpirun -n 5), at %.0f M sub-particle steps/s "
+        "per worker (docs/PERFORMANCE.md; a loaded machine is slower)\n",
+        FormatDuration(one_worker_s).c_str(),
+        FormatDuration(std::max(one_worker_s / 4, max_cost / kPlanThroughput)).c_str(), kPlanThroughput / 1e6);
     return kExitDone;
   } catch (const scene::InputError& e) {
     std::fprintf(stderr, "vibrobed: %s\n", e.what());

@@ -20,7 +20,7 @@ namespace {
 
 const std::vector<std::string> kSections = {"campaign", "set", "axes", "override", "adaptive"};
 const std::vector<std::string> kAdaptiveKeys = {"target_sem_delta_z", "target_sem_I", "min_replicas",
-                                                "max_replicas", "batch",        "max_failures"};
+                                                "max_replicas",       "batch",        "max_failures"};
 const std::vector<std::string> kCampaignKeys = {"name", "scene",  "replicas",
                                                 "seed", "output", "case_wall_time_limit_s"};
 const std::vector<std::string> kOverrideKeys = {"where", "set"};
@@ -47,7 +47,9 @@ bool IsScalar(const toml::node& n) {
 
 AxisValue MakeAxisValue(const toml::node& n, std::size_t index) {
   AxisValue value;
-  value.toml_text = detail::TomlText(n);
+  value.value = detail::MakeSceneValue(n);
+  value.toml_text = value.value.text();
+  value.line = detail::LineOf(n);
   value.is_number = n.is_integer() || n.is_floating_point();
   value.number = value.is_number ? n.value<double>().value_or(0.0) : static_cast<double>(index);
   return value;
@@ -71,7 +73,8 @@ const toml::table* SectionTable(const toml::table& root, std::string_view name, 
 void RefuseSeedKey(const std::string& key, int line, const Reporter& report) {
   if (key == "run.seed") {
     report.Fail(line, key,
-                "cannot be set in a campaign: each case's seed comes from campaign.seed, its parameter values and its replica (set "
+                "cannot be set in a campaign: each case's seed comes from campaign.seed, its parameter values and its "
+                "replica (set "
                 "campaign.seed, or use replicas for more seeds)");
   }
 }
@@ -87,7 +90,7 @@ void CheckSceneValue(const SceneDocument& base, const detail::FlatEntry& entry, 
     report.Fail(line, entry.key, problem->reason);
   }
   SceneDocument probe = base;
-  probe.Set(entry.key, detail::TomlText(*entry.value), report.Origin(entry.line));
+  probe.Set(entry.key, detail::MakeSceneValue(*entry.value), report.Origin(entry.line));
   if (auto problem = detail::FindBoundsProblem(probe.Convert())) {
     if (detail::FindBoundsProblem(base.Convert())) return;  // the base scene's own, reported when it is built
     if (problem->key == entry.key) report.Fail(entry.line, entry.key, problem->reason);
@@ -177,7 +180,8 @@ void ParseAdaptive(const toml::table& table, CampaignDef& c, const Reporter& rep
     }
     const std::optional<double> v = n->is_number() ? n->value<double>() : std::nullopt;
     if (!v || !std::isfinite(*v) || !(*v > 0.0)) {
-      report.Fail(detail::LineOf(*n), dotted, fmt::format("expected a finite number > 0, got {}", detail::TomlText(*n)));
+      report.Fail(detail::LineOf(*n), dotted,
+                  fmt::format("expected a finite number > 0, got {}", detail::TomlText(*n)));
     }
     return *v;
   };
@@ -228,9 +232,9 @@ std::vector<detail::FlatEntry> UniqueEntries(const toml::table& table, const Rep
 void ParseSet(const toml::table& table, SceneDocument& base, CampaignDef& c, const Reporter& report) {
   for (const detail::FlatEntry& entry : UniqueEntries(table, report)) {
     CheckSceneValue(base, entry, report);
-    const std::string text = detail::TomlText(*entry.value);
-    base.Set(entry.key, text, report.Origin(entry.line));
-    c.set.emplace_back(entry.key, text);
+    SceneSetting setting{entry.key, detail::MakeSceneValue(*entry.value), entry.line};
+    base.Set(entry.key, setting.value, report.Origin(entry.line));
+    c.set.push_back(std::move(setting));
   }
 }
 
@@ -272,8 +276,8 @@ void ParseAxes(const toml::table& table, const SceneDocument& base, CampaignDef&
     }
     if (list->empty()) report.Fail(entry.line, entry.key, "an axis must list at least one value");
     RefuseSeedKey(entry.key, entry.line, report);
-    for (const auto& [key, unused] : c.set) {
-      if (key == entry.key) report.Fail(entry.line, entry.key, "is both an axis and in [set]");
+    for (const SceneSetting& setting : c.set) {
+      if (setting.key == entry.key) report.Fail(entry.line, entry.key, "is both an axis and in [set]");
     }
     Axis axis{entry.key, {}};
     for (std::size_t i = 0; i < list->size(); ++i) {
@@ -362,7 +366,7 @@ CaseOverride ParseOneOverride(const toml::table& table, const SceneDocument& bas
       report.Fail(entry.line, entry.key, "an [[override]] may not set an axis key");
     }
     CheckSceneValue(base, entry, report);
-    override_def.set.emplace_back(entry.key, detail::TomlText(*entry.value));
+    override_def.set.push_back({entry.key, detail::MakeSceneValue(*entry.value), entry.line});
   }
   return override_def;
 }
@@ -418,7 +422,8 @@ CampaignDef ParseCampaignText(std::string text, const std::filesystem::path& fil
                                 : ""));
   }
   c.scene_text = std::move(*scene_text);
-  SceneDocument base = SceneDocument::FromText(c.scene_text, c.scene_file.string());
+  c.base_scene = std::make_shared<const SceneDocument>(SceneDocument::FromText(c.scene_text, c.scene_file.string()));
+  SceneDocument base = *c.base_scene;  // plus the [set], to check the axis and override values on
 
   if (const toml::table* set = SectionTable(root, "set", report)) ParseSet(*set, base, c, report);
   (void)base.Build();  // gross errors of the base scene are caught here, once

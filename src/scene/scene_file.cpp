@@ -7,8 +7,8 @@
 #include <utility>
 
 #include "cross_checks.hpp"
-#include "toml_limits.hpp"
 #include "scene_keys.hpp"
+#include "toml_limits.hpp"
 #include "toml_util.hpp"
 
 namespace vibrobed::scene {
@@ -43,6 +43,9 @@ struct SceneDocument::Impl {
   // Every section converted and checked key by key, without the cross-field rules.
   SceneDef Convert() const;
 
+  // Store a checked override of "section.key" and remember where it came from.
+  void Assign(const std::string& key, const toml::node& value, std::string_view origin);
+
   void ApplySection(SceneDef& def, const std::string& section, const toml::table& table) const {
     for (const auto& [key, value] : detail::InFileOrder(table)) {
       const std::string dotted = fmt::format("{}.{}", section, key->str());
@@ -57,6 +60,13 @@ struct SceneDocument::Impl {
     }
   }
 };
+
+SceneValue::SceneValue() = default;
+SceneValue::SceneValue(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+const std::string& SceneValue::text() const {
+  static const std::string kNone;
+  return impl_ != nullptr ? impl_->text : kNone;
+}
 
 SceneDocument::SceneDocument(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SceneDocument::SceneDocument(const SceneDocument& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
@@ -108,17 +118,29 @@ void SceneDocument::Set(std::string_view dotted_key, std::string_view value_text
     }
     parsed = std::move(bare);
   }
-  const toml::node& value = *parsed.get("v");
+  impl_->Assign(key, *parsed.get("v"), origin);
+}
+
+void SceneDocument::Set(std::string_view dotted_key, const SceneValue& value, std::string_view origin) {
+  const std::string key(dotted_key);
+  if (!value.has_value()) throw InputError(impl_->source_name, 0, key, fmt::format("no value (from {})", origin));
+  if (auto problem = detail::CheckValue(key, *value.impl().node)) {
+    throw InputError(impl_->source_name, 0, key, fmt::format("{} (from {})", problem->reason, origin));
+  }
+  impl_->Assign(key, *value.impl().node, origin);
+}
+
+void SceneDocument::Impl::Assign(const std::string& key, const toml::node& value, std::string_view origin) {
   const std::size_t dot = key.find('.');
   const std::string section = key.substr(0, dot);
-  toml::node* existing = impl_->root.get(section);
+  toml::node* existing = root.get(section);
   if (existing != nullptr && !existing->is_table()) {
-    throw InputError(impl_->source_name, 0, key,
+    throw InputError(source_name, 0, key,
                      fmt::format("cannot override: '{}' in the file is not a section (from {})", section, origin));
   }
-  if (existing == nullptr) existing = impl_->root.insert(section, toml::table{}).first->second.as_table();
+  if (existing == nullptr) existing = root.insert(section, toml::table{}).first->second.as_table();
   existing->as_table()->insert_or_assign(key.substr(dot + 1), value);
-  impl_->origins.insert_or_assign(key, std::string(origin));
+  origins.insert_or_assign(key, std::string(origin));
 }
 
 SceneDef SceneDocument::Impl::Convert() const {

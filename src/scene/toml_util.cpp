@@ -108,6 +108,17 @@ std::string TomlText(const toml::node& node) {
   return out.str();
 }
 
+SceneValue::Impl MakeSceneValueImpl(const toml::node& node) {
+  SceneValue::Impl impl;
+  node.visit([&](const auto& v) { impl.node = std::make_unique<std::decay_t<decltype(v)>>(v); });
+  impl.text = TomlText(node);
+  return impl;
+}
+
+SceneValue MakeSceneValue(const toml::node& node) {
+  return SceneValue(std::make_shared<const SceneValue::Impl>(MakeSceneValueImpl(node)));
+}
+
 int EditDistance(std::string_view a, std::string_view b) {
   const std::size_t n = a.size();
   const std::size_t m = b.size();

@@ -4,11 +4,14 @@
 #include <toml++/toml.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "vibrobed/scene/scene_file.hpp"
 
 namespace vibrobed::scene::detail {
 
@@ -42,6 +45,22 @@ std::string_view TypeName(const toml::node& node);
 
 // The value written as TOML text that parses back to the same value.
 std::string TomlText(const toml::node& node);
+
+}  // namespace vibrobed::scene::detail
+
+namespace vibrobed::scene {
+// What a SceneValue holds: a copy of the parsed node and its TOML text.
+struct SceneValue::Impl {
+  std::unique_ptr<toml::node> node;
+  std::string text;
+};
+}  // namespace vibrobed::scene
+
+namespace vibrobed::scene::detail {
+
+// A SceneValue of a copy of `node` (a campaign file's value).
+SceneValue::Impl MakeSceneValueImpl(const toml::node& node);
+SceneValue MakeSceneValue(const toml::node& node);
 
 // Edit distance with adjacent transpositions (optimal string alignment).
 int EditDistance(std::string_view a, std::string_view b);

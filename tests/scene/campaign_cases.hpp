@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,22 @@ inline std::vector<std::vector<std::size_t>> GridPoints(const CampaignDef& c) {
   return points;
 }
 
-inline SceneDef BuildCase(const CampaignDef& c, const std::vector<std::size_t>& point) {
+inline std::vector<int> ValueIndex(const std::vector<std::size_t>& point) {
+  return std::vector<int>(point.begin(), point.end());
+}
+
+// The production path: typed values on the base scene parsed once.
+inline SceneDef BuildCase(const CampaignDef& c, const std::vector<std::size_t>& point, std::uint64_t seed = 1) {
+  return BuildCaseScene(c, ValueIndex(point), seed);
+}
+
+// The path the campaign runner took before the typed one (kept as the
+// reference the typed path must reproduce bit for bit): the base scene parsed
+// again from its text, every value written back as TOML text and parsed, the
+// seed too (which limited it to 63 bits).
+inline SceneDef TextPathCase(const CampaignDef& c, const std::vector<std::size_t>& point, std::uint64_t seed) {
   SceneDocument doc = SceneDocument::FromText(c.scene_text, c.scene_file.string());
-  for (const auto& [key, text] : c.set) doc.Set(key, text, c.file.string());
+  for (const SceneSetting& s : c.set) doc.Set(s.key, s.value.text(), c.file.string());
   for (std::size_t a = 0; a < c.axes.size(); ++a) {
     doc.Set(c.axes[a].key, c.axes[a].values[point[a]].toml_text, c.file.string());
   }
@@ -35,12 +49,18 @@ inline SceneDef BuildCase(const CampaignDef& c, const std::vector<std::size_t>& 
     bool match = true;
     for (const auto& [key, value] : o.where) {
       for (std::size_t a = 0; a < c.axes.size(); ++a) {
-        if (c.axes[a].key == key && c.axes[a].values[point[a]].toml_text != value.toml_text) match = false;
+        const AxisValue& mine = c.axes[a].values[point[a]];
+        if (c.axes[a].key != key) continue;
+        if (mine.is_number != value.is_number ||
+            (mine.is_number ? mine.number != value.number : mine.toml_text != value.toml_text)) {
+          match = false;
+        }
       }
     }
     if (!match) continue;
-    for (const auto& [key, text] : o.set) doc.Set(key, text, c.file.string() + ":" + std::to_string(o.line));
+    for (const SceneSetting& s : o.set) doc.Set(s.key, s.value.text(), c.file.string());
   }
+  doc.Set("run.seed", std::to_string(seed), "case seed");
   return doc.Build();
 }
 

@@ -31,14 +31,14 @@ set = { "run.dt" = 0.05 }
   EXPECT_EQ(c.overrides[0].where[0].first, "drive.gamma");
   EXPECT_EQ(c.overrides[0].where[0].second.number, 7.0);
   ASSERT_EQ(c.overrides[0].set.size(), 1U);
-  EXPECT_EQ(c.overrides[0].set[0].first, "run.dt");
-  EXPECT_EQ(c.overrides[0].set[0].second, "0.05");
+  EXPECT_EQ(c.overrides[0].set[0].key, "run.dt");
+  EXPECT_EQ(c.overrides[0].set[0].value.text(), "0.05");
   EXPECT_NO_THROW(BuildCase(c, {0, 0}));
   EXPECT_NO_THROW(BuildCase(c, {0, 1}));
   EXPECT_NO_THROW(BuildCase(c, {1, 1}));
   const InputError e = CatchInputError([&] { BuildCase(c, {1, 0}); });
   EXPECT_EQ(e.key(), "run.dt");
-  EXPECT_TRUE(Contains(e.what(), "bad_dt.toml:7")) << e.what();
+  EXPECT_TRUE(Contains(e.what(), "bad_dt.toml:9 [[override]]")) << e.what();  // the line of the value
 }
 
 TEST(Campaign, DefaultsFromTheFileName) {
@@ -75,7 +75,7 @@ run.periods = 30.0
 drive.gamma = [5, 6]
 )");
   ASSERT_EQ(c.set.size(), 1U);
-  EXPECT_EQ(c.set[0].first, "run.periods");
+  EXPECT_EQ(c.set[0].key, "run.periods");
   ASSERT_EQ(c.axes.size(), 1U);
   EXPECT_EQ(c.axes[0].key, "drive.gamma");
   EXPECT_EQ(BuildCase(c, {1}).drive.gamma, 6.0);

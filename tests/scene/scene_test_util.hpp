@@ -71,6 +71,7 @@ inline void ExpectSameDef(const SceneDef& a, const SceneDef& b) {
   EXPECT_EQ(a.tube.dc, b.tube.dc);
   EXPECT_EQ(a.tube.hs, b.tube.hs);
   EXPECT_EQ(a.tube.hc, b.tube.hc);
+  EXPECT_EQ(a.tube.columns, b.tube.columns);
   EXPECT_EQ(a.plate.enabled, b.plate.enabled);
   EXPECT_EQ(a.plate.k, b.plate.k);
   EXPECT_EQ(a.containment.enabled, b.containment.enabled);
@@ -85,6 +86,7 @@ inline void ExpectSameDef(const SceneDef& a, const SceneDef& b) {
   EXPECT_EQ(a.run.seed, b.run.seed);
   EXPECT_EQ(a.run.max_dt_fraction, b.run.max_dt_fraction);
   EXPECT_EQ(a.run.wall_time_limit_s, b.run.wall_time_limit_s);
+  EXPECT_EQ(a.run.torn_strain, b.run.torn_strain);
   EXPECT_EQ(a.init.lattice_spacing, b.init.lattice_spacing);
   EXPECT_EQ(a.init.lattice_z0, b.init.lattice_z0);
   EXPECT_EQ(a.init.lattice_rows, b.init.lattice_rows);

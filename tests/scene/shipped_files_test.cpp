@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -169,6 +170,50 @@ TEST(ShippedCampaigns, EveryCaseBuilds) {
       EXPECT_NO_THROW(BuildCase(c, point)) << name;
     }
   }
+}
+
+// The typed path (values on the scene parsed once) gives bit for bit the
+// definition of the text path it replaced, for every case of the shipped
+// campaigns and of one with [set], string axes and an [[override]].
+TEST(ShippedCampaigns, TypedCaseScenesEqualTheTextPath) {
+  std::vector<CampaignDef> campaigns;
+  for (const char* name : {"maeno1995.toml", "quick.toml", "regression.toml"}) {
+    campaigns.push_back(LoadCampaign(SourceDir() / "campaigns" / name));
+  }
+  campaigns.push_back(
+      LoadCampaign(WriteTempFile("typed.toml", "[campaign]\nscene = \"" + ShippedScene("maeno1995.toml").string() + R"("
+seed = 9
+[set]
+"run.periods" = 40
+"init.fill_height" = 61.5
+[axes]
+"drive.gamma" = [5, 6.25, 1e1]
+"run.integrator" = ["verlet", "gear"]
+[[override]]
+where = { "run.integrator" = "gear", "drive.gamma" = 6.25 }
+set = { "run.dt" = 0.0001, "scene.name" = "gear case" }
+)")));
+  int cases = 0;
+  for (const CampaignDef& c : campaigns) {
+    std::uint64_t seed = 0x123456789abcdefULL;
+    for (const auto& point : GridPoints(c)) {
+      seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+      const std::uint64_t seed63 = seed >> 1;  // what the text path can carry
+      SCOPED_TRACE(c.file.string() + " case " + std::to_string(cases));
+      ExpectSameDef(BuildCase(c, point, seed63), TextPathCase(c, point, seed63));
+      ++cases;
+    }
+  }
+  EXPECT_GE(cases, 40);
+}
+
+// The seed is stored as it is: all 64 bits, which the text path (a TOML
+// integer) could not carry.
+TEST(ShippedCampaigns, CaseSeedsKeepAll64Bits) {
+  const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / "quick.toml");
+  const std::vector<std::size_t> first(c.axes.size(), 0);
+  EXPECT_EQ(BuildCase(c, first, 0xfedcba9876543210ULL).run.seed, 0xfedcba9876543210ULL);
+  EXPECT_THROW(TextPathCase(c, first, 0xfedcba9876543210ULL), InputError);
 }
 
 }  // namespace

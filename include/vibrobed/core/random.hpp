@@ -41,7 +41,11 @@ constexpr std::uint64_t Fnv1a64(std::string_view text) {
 // A case's seed depends on the campaign seed, the canonical text of its
 // parameter values (campaign::CanonicalParams) and its replica index, never on
 // its position in a table: adding replicas or axis values leaves every existing
-// case's seed unchanged. 63 bits, so that it is a valid TOML integer.
+// case's seed unchanged. The top bit is 0: a case's scene once carried its
+// seed as a TOML integer. The case path no longer needs it (scene::BuildCaseScene
+// stores any 64-bit seed), but the rule stays as it is, so that the cases that
+// `vibrobed extend` adds to an existing archive get seeds of the same rule as
+// its old rows, and every archived result is reproduced by its recorded seed.
 constexpr std::uint64_t CaseSeed(std::uint64_t campaign_seed, std::string_view canonical_params, int replica) {
   return Mix64(Mix64(campaign_seed) ^ Mix64(Fnv1a64(canonical_params)) ^
                Mix64(static_cast<std::uint64_t>(replica) + 0x632be59bd9b4e019ULL)) >>

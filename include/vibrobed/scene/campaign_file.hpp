@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,9 +14,18 @@
 namespace vibrobed::scene {
 
 struct AxisValue {
-  std::string toml_text;  // the value as TOML text, fed to SceneDocument::Set
+  std::string toml_text;  // the value as TOML text: the case identity (CanonicalParams) and messages
   double number = 0.0;    // numeric value, or the index in the list for non-numbers
   bool is_number = true;
+  SceneValue value;  // the typed value set on each case's scene
+  int line = 0;      // in the campaign file
+};
+
+// One scene key set by the campaign file ([set], [[override]] set).
+struct SceneSetting {
+  std::string key;  // "section.key"
+  SceneValue value;
+  int line = 0;  // in the campaign file
 };
 
 struct Axis {
@@ -25,7 +36,7 @@ struct Axis {
 // Extra overrides for the cases whose axis values match `where` exactly.
 struct CaseOverride {
   std::vector<std::pair<std::string, AxisValue>> where;  // axis key -> value
-  std::vector<std::pair<std::string, std::string>> set;  // scene key -> TOML text
+  std::vector<SceneSetting> set;
   int line = 0;
 };
 
@@ -49,8 +60,10 @@ struct CampaignDef {
   std::string text;                  // its full text (stored in the archive)
   std::filesystem::path scene_file;  // base scene, resolved relative to the campaign file
   std::string scene_text;
-  std::vector<std::pair<std::string, std::string>> set;  // overrides for every case
-  std::vector<Axis> axes;                                // grid = Cartesian product, first axis slowest
+  // scene_text parsed once per campaign; every case's scene starts from a copy.
+  std::shared_ptr<const SceneDocument> base_scene;
+  std::vector<SceneSetting> set;  // overrides for every case
+  std::vector<Axis> axes;         // grid = Cartesian product, first axis slowest
   std::vector<CaseOverride> overrides;
   int replicas = 1;                   // seed replicas per grid point, >= 1
   bool replicas_given = false;        // campaign.replicas was written (not allowed with [adaptive])
@@ -68,6 +81,15 @@ CampaignDef LoadCampaign(const std::filesystem::path& file);
 // The same from texts already in memory (a campaign stored in an archive):
 // the scene is `scene_text`, not read from disk.
 CampaignDef ParseCampaign(std::string_view text, std::string_view source_name, std::string_view scene_text);
+
+// One case's scene: the base scene, the campaign's [set], the axis values at
+// `value_index` (per axis, into Axis::values), the matching [[override]]s,
+// `extra` ("section.key" -> value as text, e.g. rerun --set) and `seed`. The
+// typed values are set on a copy of the scene parsed once (base_scene), and
+// the seed is stored as it is (all 64 bits). Errors name the campaign file and
+// the line of the value. Throws InputError.
+SceneDef BuildCaseScene(const CampaignDef& campaign, std::span<const int> value_index, std::uint64_t seed,
+                        const std::vector<std::pair<std::string, std::string>>& extra = {});
 
 // vibrobed extend: `grown` may only append axis values and add replicas to the
 // campaign an archive was made from. Throws InputError naming grown's file,

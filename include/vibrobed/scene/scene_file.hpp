@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "vibrobed/core/scene_def.hpp"
 
@@ -26,6 +27,22 @@ class InputError : public std::runtime_error {
   std::string key_;
 };
 
+// A typed scene value as a campaign file gave it (a parsed TOML value): set on
+// a SceneDocument as it is, never written back to text and parsed again.
+class SceneValue {
+ public:
+  struct Impl;   // the parsed value (scene library only)
+  SceneValue();  // no value (has_value() is false)
+  explicit SceneValue(std::shared_ptr<const Impl> impl);
+  // The value as TOML text, for messages, the dry run and case identities.
+  const std::string& text() const;
+  bool has_value() const { return impl_ != nullptr; }
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::shared_ptr<const Impl> impl_;  // immutable, so copies share it
+};
+
 // A scene document: the parsed TOML tree plus overrides, not yet validated.
 class SceneDocument {
  public:
@@ -41,6 +58,9 @@ class SceneDocument {
   // "true", "\"gear\"", or a bare word taken as a string). origin names where
   // the override came from in error messages, e.g. "--set" or "campaign.toml:12".
   void Set(std::string_view dotted_key, std::string_view value_text, std::string_view origin);
+
+  // The same with a typed value (no text round trip). Throws InputError.
+  void Set(std::string_view dotted_key, const SceneValue& value, std::string_view origin);
 
   // Validate everything and build the definition struct. Throws InputError.
   SceneDef Build() const;
