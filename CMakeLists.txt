@@ -15,7 +15,10 @@ option(VIBROBED_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(VIBROBED_BUILD_TESTS "Build the tests and benchmarks (needs GoogleTest and Google Benchmark)" ON)
 option(VIBROBED_FUZZ "Build the libFuzzer targets (clang only; implies sanitizers)" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Warnings are per target (target_compile_options(... PRIVATE ${VIBROBED_WARNINGS})
+# on each of ours), so that they never reach third-party code or a consumer of
+# vibrobed::core. Optimisation is the build type's (Release: -O3), nowhere else.
+set(VIBROBED_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(VIBROBED_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -41,10 +44,31 @@ if(VIBROBED_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
   enable_testing()
+  # The tests' Python (pytest over the CLI, the archive reader): the first
+  # python3 on PATH that has the test modules (a pyenv or venv python without
+  # them is passed over), unless -DPython3_EXECUTABLE=... names one.
+  function(vibrobed_python_has_test_modules result candidate)
+    execute_process(COMMAND ${candidate} -c "import h5py, numpy, pytest" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(NOT rc EQUAL 0)
+      set(${result} FALSE PARENT_SCOPE)
+    endif()
+  endfunction()
+  if(NOT VIBROBED_CORE_ONLY)  # the core-only tests are C++ alone
+    if(NOT Python3_EXECUTABLE)
+      find_program(VIBROBED_TEST_PYTHON NAMES python3 NAMES_PER_DIR VALIDATOR vibrobed_python_has_test_modules)
+      if(VIBROBED_TEST_PYTHON)
+        set(Python3_EXECUTABLE ${VIBROBED_TEST_PYTHON})
+      endif()
+    endif()
+    find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+  endif()
 endif()
 
 add_subdirectory(src/core)
 add_subdirectory(src/scene)
+if(VIBROBED_BUILD_TESTS)
+  add_subdirectory(src/testing)  # vibrobed::testing: scenes in code for the tests and benchmarks
+endif()
 if(NOT VIBROBED_CORE_ONLY)
   find_package(MPI REQUIRED COMPONENTS C CXX)
   find_package(Boost 1.74 REQUIRED COMPONENTS mpi serialization)

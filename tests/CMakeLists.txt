@@ -10,16 +10,14 @@ set(VIBROBED_MPI_TEST_ENV
     OMPI_MCA_btl=self,vader,tcp
     OMPI_MCA_btl_tcp_if_include=lo
     OMPI_MCA_oob_tcp_if_include=lo
-    OMPI_MCA_pml=ob1)
+    OMPI_MCA_pml=ob1
+    VIBROBED_PYTHON=${Python3_EXECUTABLE})  # the tests' Python (top CMakeLists.txt), for the scripts they start
 
 add_subdirectory(core)
 add_subdirectory(bench)  # benchmarks and studies (Google Benchmark): measured, never timed as tests
-file(GLOB _scene_tests ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
-if(_scene_tests)
-  add_subdirectory(scene)
-endif()
+add_subdirectory(scene)
 add_subdirectory(fuzz)
-if(NOT VIBROBED_CORE_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+if(NOT VIBROBED_CORE_ONLY)
   add_subdirectory(app)
 endif()
 if(NOT VIBROBED_CORE_ONLY)
@@ -27,11 +25,13 @@ if(NOT VIBROBED_CORE_ONLY)
   add_subdirectory(reliability)
   # Campaigns through a real single-node Slurm: sbatch, signal, requeue, chain, rerun.
   add_test(NAME slurm_campaign COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_campaign.sh $<TARGET_FILE:vibrobed>)
-  set_tests_properties(slurm_campaign PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(slurm_campaign PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE
+                       ENVIRONMENT "VIBROBED_PYTHON=${Python3_EXECUTABLE}")
   # The same job scripts on a real three-node cluster (network namespaces): MPI across the
   # nodes, locks across nodes, a node killed mid-campaign and resumed. Exit 77: no namespaces here.
   add_test(NAME slurm_multinode COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_multinode.sh $<TARGET_FILE:vibrobed>)
-  set_tests_properties(slurm_multinode PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  set_tests_properties(slurm_multinode PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                       ENVIRONMENT "VIBROBED_PYTHON=${Python3_EXECUTABLE}")
 endif()
 
 # The core must stay free of MPI and HDF5 (style rule 1).
@@ -45,7 +45,7 @@ set_tests_properties(slurm_harness PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SER
 # Long physics checks: ctest -L long (about 2 minutes on 2 cores each).
 if(NOT VIBROBED_CORE_ONLY)
   add_test(NAME long.physics_regression
-           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/physics/regression.py $<TARGET_FILE:vibrobed>
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/physics/regression.py $<TARGET_FILE:vibrobed>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/physics-regression)
   set_tests_properties(long.physics_regression PROPERTIES LABELS "long" TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()

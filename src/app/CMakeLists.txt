@@ -1,10 +1,15 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
-file(GLOB VIBROBED_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(vibrobed ${VIBROBED_APP_SOURCES})
+add_executable(vibrobed
+  json_summary.cpp
+  main.cpp
+  run_command.cpp
+  status_command.cpp)
+add_executable(vibrobed::vibrobed ALIAS vibrobed)
 target_include_directories(vibrobed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vibrobed PRIVATE vibrobed_campaign CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+target_compile_options(vibrobed PRIVATE ${VIBROBED_WARNINGS})
+target_link_libraries(vibrobed PRIVATE vibrobed::campaign CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
                       spdlog::spdlog)
 target_compile_definitions(vibrobed PRIVATE VIBROBED_VERSION="${PROJECT_VERSION}"
                                             VIBROBED_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

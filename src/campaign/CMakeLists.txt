@@ -1,6 +1,23 @@
 # The campaign layer: MPI scheduling, signals, case tables. Owns MPI.
-file(GLOB VIBROBED_CAMPAIGN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(vibrobed_campaign STATIC ${VIBROBED_CAMPAIGN_SOURCES})
+add_library(vibrobed_campaign STATIC
+  adaptive.cpp
+  adaptive_rounds.cpp
+  archive_lock.cpp
+  build_info.cpp
+  campaign_plan.cpp
+  case_table.cpp
+  dry_run.cpp
+  execution.cpp
+  extend.cpp
+  open_archive.cpp
+  progress.cpp
+  rerun_overrides.cpp
+  runner.cpp
+  signals.cpp
+  test_pause.cpp
+  where_filter.cpp)
+add_library(vibrobed::campaign ALIAS vibrobed_campaign)
+target_compile_options(vibrobed_campaign PRIVATE ${VIBROBED_WARNINGS})
 target_include_directories(vibrobed_campaign PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 execute_process(COMMAND git diff --quiet HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -12,10 +29,11 @@ else()
 endif()
 target_compile_definitions(vibrobed_campaign PRIVATE VIBROBED_GIT_COMMIT="${VIBROBED_GIT_COMMIT}"
                                                      VIBROBED_GIT_DIRTY=${VIBROBED_GIT_DIRTY})
-target_link_libraries(vibrobed_campaign PUBLIC vibrobed_archive vibrobed_scene vibrobed_core
+target_link_libraries(vibrobed_campaign PUBLIC vibrobed::archive vibrobed::scene vibrobed::core
                       Boost::mpi Boost::serialization MPI::MPI_CXX)
 # HDF5 is private to vibrobed_archive; build_info.cpp alone asks it its version
 # (for the archive's provenance), so only that file sees the HDF5 headers.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp PROPERTIES
-                            INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}" COMPILE_OPTIONS "${HDF5_DEFINITIONS}")
-target_link_libraries(vibrobed_campaign PRIVATE ${HDF5_C_LIBRARIES})
+set_source_files_properties(build_info.cpp PROPERTIES
+  INCLUDE_DIRECTORIES "$<TARGET_PROPERTY:hdf5::hdf5,INTERFACE_INCLUDE_DIRECTORIES>"
+  COMPILE_DEFINITIONS "$<TARGET_PROPERTY:hdf5::hdf5,INTERFACE_COMPILE_DEFINITIONS>")
+target_link_libraries(vibrobed_campaign PRIVATE hdf5::hdf5)

@@ -9,7 +9,6 @@ add_library(vibrobed_core STATIC
   neighbour_list.cpp
   rebuild_criterion.cpp
   scene_checks.cpp
-  single_contact.cpp
   state_hash.cpp
   step_plan.cpp
   world.cpp
@@ -33,7 +32,7 @@ target_include_directories(vibrobed_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # tests and the bench must get the same bits as the core.
 # Optimisation is left to the build type (Release: -O3): an extra -O3 here
 # built bit-identical objects in Release.
-target_compile_options(vibrobed_core PUBLIC -ffp-contract=off)
+target_compile_options(vibrobed_core PUBLIC -ffp-contract=off PRIVATE ${VIBROBED_WARNINGS})
 
 # Installed and exported as vibrobed::core (find_package(vibrobed), top
 # CMakeLists.txt) with its public headers: the build tree's include directory

@@ -5,15 +5,14 @@
 # initialises MPI (Archive::Create is collective, here over MPI_COMM_SELF).
 add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/case_table_test.cpp
                              ${CMAKE_CURRENT_SOURCE_DIR}/cli_units_test.cpp)
-target_link_libraries(archive_tests PRIVATE vibrobed_campaign GTest::gtest)
+target_link_libraries(archive_tests PRIVATE vibrobed::campaign GTest::gtest)
+target_compile_options(archive_tests PRIVATE ${VIBROBED_WARNINGS})
 # The test reads and damages archives with raw HDF5 calls (to check the schema
 # and the corrupt-file errors independently of the archive code); HDF5 is
 # private to vibrobed_archive, so the test adds it itself.
-target_include_directories(archive_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 # case_table is private to the campaign library; the case identity test reaches it on purpose.
 target_include_directories(archive_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/campaign)
-target_compile_definitions(archive_tests PRIVATE ${HDF5_DEFINITIONS})
-target_link_libraries(archive_tests PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(archive_tests PRIVATE hdf5::hdf5)
 # VIBROBED_MPI_TEST_ENV: tests/CMakeLists.txt.
 gtest_discover_tests(archive_tests
   DISCOVERY_TIMEOUT 60
@@ -29,7 +28,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 # (a) The CLI and the MPI campaign runner end to end, with real mpirun: pytest
 # over this directory (Debian's python has h5py, numpy and pytest).
 add_test(NAME campaign_integration
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(campaign_integration PROPERTIES
   LABELS "campaign"

@@ -44,10 +44,10 @@
 
 #include "bench_clock.hpp"
 #include "vibrobed/core/initial_state.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
-#include "vibrobed/core/single_contact.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
+#include "vibrobed/testing/single_contact.hpp"
 
 namespace vibrobed {
 namespace {

@@ -1,8 +1,23 @@
-file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(core_tests ${CORE_TEST_SOURCES})
-target_link_libraries(core_tests PRIVATE vibrobed_core GTest::gtest_main Eigen3::Eigen)
+add_executable(core_tests
+  bed_test.cpp
+  blowup_guard_test.cpp
+  contact_test.cpp
+  determinism_test.cpp
+  energy_test.cpp
+  free_grain_test.cpp
+  golden_hash_test.cpp
+  integrator_test.cpp
+  measure_test.cpp
+  neighbour_disc_test.cpp
+  neighbour_test.cpp
+  paper_case_long_test.cpp
+  smoke_test.cpp
+  stability_test.cpp
+  stationarity_test.cpp
+  step_plan_test.cpp)
+target_link_libraries(core_tests PRIVATE vibrobed::core vibrobed::testing GTest::gtest_main Eigen3::Eigen)
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(core_tests PRIVATE -O2)
+target_compile_options(core_tests PRIVATE ${VIBROBED_WARNINGS})
 # Long physics checks carry the "long" label; run them with ctest -L long.
 gtest_discover_tests(core_tests
   TEST_FILTER "-*Long*:GoldenStateHash.*"

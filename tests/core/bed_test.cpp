@@ -11,9 +11,9 @@
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/measure/surface_level.hpp"
 #include "vibrobed/core/random.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

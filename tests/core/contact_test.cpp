@@ -10,9 +10,9 @@
 #include <string>
 #include <tuple>
 
-#include "vibrobed/core/scene_builders.hpp"
-#include "vibrobed/core/single_contact.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
+#include "vibrobed/testing/single_contact.hpp"
 
 namespace vibrobed {
 namespace {

@@ -2,15 +2,14 @@
 // Jacobi eigen-solver for the free-grain modes, momenta.
 #pragma once
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
-#include <Eigen/Dense>
-
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed::testing {
 
@@ -46,7 +45,8 @@ inline std::vector<double> SymmetricEigen(const std::vector<double>& a, int n, s
   if (vectors != nullptr) {
     vectors->assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0.0);
     for (int row = 0; row < n; ++row) {
-      for (int col = 0; col < n; ++col) (*vectors)[static_cast<std::size_t>(row * n + col)] = solver.eigenvectors()(row, col);
+      for (int col = 0; col < n; ++col)
+        (*vectors)[static_cast<std::size_t>(row * n + col)] = solver.eigenvectors()(row, col);
     }
   }
   return values;

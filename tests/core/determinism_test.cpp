@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core_test_util.hpp"
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/initial_state.hpp"
-#include "vibrobed/core/scene_builders.hpp"
-#include "core_test_util.hpp"
 #include "vibrobed/core/state_hash.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "core_test_util.hpp"
 #include "vibrobed/core/random.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

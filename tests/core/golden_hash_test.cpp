@@ -7,10 +7,10 @@
 // physics, update the hashes in the same commit and say why.
 #include <gtest/gtest.h>
 
-#include "vibrobed/core/case_runner.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "core_test_util.hpp"
+#include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/state_hash.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

@@ -14,9 +14,9 @@
 #include "vibrobed/core/measure/flow_tracker.hpp"
 #include "vibrobed/core/measure/statistics.hpp"
 #include "vibrobed/core/measure/surface_level.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdio>
 
 #include "vibrobed/core/case_runner.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

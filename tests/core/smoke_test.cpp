@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "vibrobed/core/case_runner.hpp"
-#include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

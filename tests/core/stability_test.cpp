@@ -35,9 +35,9 @@
 
 #include "vibrobed/core/case_runner.hpp"
 #include "vibrobed/core/initial_state.hpp"
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/core/scene_def.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace {
@@ -32,7 +32,14 @@ Centre CentreOfMass(const vibrobed::World& world) {
 }  // namespace
 
 int main() {
-  vibrobed::SceneDef scene = vibrobed::scenes::Bare(1, vibrobed::GrainShape::kPoeschel);
+  vibrobed::SceneDef scene;  // the defaults, less the vessel and the drive
+  scene.name = "falling_grain";
+  scene.grains.count = 1;
+  scene.grains.shape = vibrobed::GrainShape::kPoeschel;
+  scene.vessel.walls = vibrobed::WallKind::kNone;
+  scene.drive.enabled = false;
+  scene.plate.enabled = false;
+  scene.containment.enabled = false;
   scene.gravity.enabled = true;
   const double g = scene.gravity.g;
   const double mass = 5.0 * scene.grains.sub_mass;
@@ -54,9 +61,10 @@ int main() {
   const double z_exact = start.z - 0.5 * g * t * t;
   const double vz_exact = -g * t;
   const double e1 = world.KineticEnergy() + mass * g * end.z;
-  std::printf("falling_grain: %ld steps, t = %.6f: z = %.12f (exact %.12f), vz = %.12f (exact %.12f), "
-              "energy %.12f -> %.12f\n",
-              world.step_count(), t, end.z, z_exact, end.vz, vz_exact, e0, e1);
+  std::printf(
+      "falling_grain: %ld steps, t = %.6f: z = %.12f (exact %.12f), vz = %.12f (exact %.12f), "
+      "energy %.12f -> %.12f\n",
+      world.step_count(), t, end.z, z_exact, end.vz, vz_exact, e0, e1);
   const bool fell = t > 0.1 && std::abs(end.z - z_exact) < 1e-9 * z0 && std::abs(end.vz - vz_exact) < 1e-9 * g * t;
   const bool conserved = std::abs(e1 - e0) < 1e-9 * std::abs(e0);
   return fell && conserved ? 0 : 1;

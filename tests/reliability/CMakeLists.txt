@@ -10,7 +10,7 @@ set(VIBROBED_RELIABILITY_ENV
 # Default suite: the bad-input corpus through the CLI, damaged/foreign/newer
 # archives, full disk and unwritable directories, and a short chaos (3 kills).
 add_test(NAME reliability
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${CMAKE_CURRENT_SOURCE_DIR}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not long" ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(reliability PROPERTIES
   LABELS "reliability"
@@ -20,7 +20,7 @@ set_tests_properties(reliability PROPERTIES
 # ctest -L long: 20 kill -9 of the whole job (during creation, at random moments,
 # during final aggregation), then one worker rank and rank 0 killed alone.
 add_test(NAME long.chaos
-         COMMAND /usr/bin/python3 -m pytest -q -s -p no:cacheprovider -m long ${CMAKE_CURRENT_SOURCE_DIR}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider -m long ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(long.chaos PROPERTIES
   LABELS "long"

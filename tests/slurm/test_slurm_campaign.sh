@@ -22,7 +22,7 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BIN=${1:-${VIBROBED_BIN:-$ROOT/build/src/app/vibrobed}}
-PY=/usr/bin/python3
+PY=${VIBROBED_PYTHON:-/usr/bin/python3}  # ctest passes the interpreter CMake found
 SCENE=$ROOT/campaigns/scenes/maeno1995.toml
 CAMPAIGN_SBATCH=$ROOT/slurm/campaign.sbatch
 RERUN_SBATCH=$ROOT/slurm/rerun.sbatch

@@ -26,7 +26,7 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BIN=${1:-${VIBROBED_BIN:-$ROOT/build/src/app/vibrobed}}
-PY=/usr/bin/python3
+PY=${VIBROBED_PYTHON:-/usr/bin/python3}  # ctest passes the interpreter CMake found
 CAMPAIGN_SBATCH=$ROOT/slurm/campaign.sbatch
 KILLED=vbn3
 

@@ -9,4 +9,4 @@ rm -rf "$work" && mkdir -p "$work"
 timeout 800 mpirun -n 3 "$vibrobed" sweep "$root/campaigns/quick.toml" --out "$work/quick.h5" --progress-interval 30 \
   || [[ $? == 4 ]]  # 4: complete with failed cases, which the figures show too
 cd "$root/tools"
-/usr/bin/python3 -m vibrobed.studies.readme_figures "$work/quick.h5" --figures "$root/docs/figures" --check
+"${VIBROBED_PYTHON:-/usr/bin/python3}" -m vibrobed.studies.readme_figures "$work/quick.h5" --figures "$root/docs/figures" --check

@@ -16,6 +16,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -24,7 +25,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 TOOLS = ROOT / "tools"
-PYTHON = "/usr/bin/python3"
+# The interpreter CMake found (VIBROBED_PYTHON from ctest), else the one running pytest.
+PYTHON = os.environ.get("VIBROBED_PYTHON") or sys.executable
 
 # tools/env.sh: Open MPI as root, oversubscription on 2 cores, loopback only.
 MPI_ENV = {

@@ -1,7 +1,7 @@
 // One binary collision, as a scene and its measurement (docs/MODEL.md §2 and 8): a disc
 // against an immovable vessel disc, two free discs head on, or a disc on the
 // one-sided plate. Shared by the contact tests and the accuracy benchmark,
-// like the scene builders.
+// like the scene builders (the vibrobed::testing library).
 #pragma once
 
 #include "vibrobed/core/scene_def.hpp"

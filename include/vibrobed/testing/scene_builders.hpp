@@ -1,4 +1,5 @@
-// Scene builders shared by the CLI, tests and benchmarks (Box2D shared/ style).
+// Scene builders shared by the tests and benchmarks (Box2D shared/ style; the
+// vibrobed::testing library, not the production core).
 // Each returns the same SceneDef as the scene file of the same name under
 // campaigns/scenes/ (a scene test checks that they agree).
 #pragma once

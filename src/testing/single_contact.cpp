@@ -1,10 +1,10 @@
-#include "vibrobed/core/single_contact.hpp"
+#include "vibrobed/testing/single_contact.hpp"
 
 #include <cmath>
 #include <numbers>
 
-#include "vibrobed/core/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 
 namespace vibrobed::experiments {
 
