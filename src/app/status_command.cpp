@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -12,6 +13,7 @@
 #include "json_summary.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/core/case_result.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
 
 namespace vibrobed::app {
@@ -60,7 +62,6 @@ const char* DecisionName(int decision) {
   }
 }
 
-
 std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values) {
   std::string label;
   for (std::size_t a = 0; a < keys.size() && a < values.size(); ++a) {
@@ -98,11 +99,12 @@ int PrintStatus(const std::string& path, bool json) {
     // From the case rows, not /aggregates: an interrupted campaign has none yet.
     std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
-    int counts[5] = {0, 0, 0, 0, 0};
+    std::array<int, kCaseStatusNames.size()> counts{};  // per status code
     for (int st : s.status) {
-      if (st >= 0 && st < 5) ++counts[st];
+      if (st >= 0 && st < static_cast<int>(counts.size())) ++counts[static_cast<std::size_t>(st)];
     }
-    const bool complete = counts[0] + counts[1] == 0;
+    const auto count = [&counts](CaseStatus status) { return counts[static_cast<std::size_t>(status)]; };
+    const bool complete = count(CaseStatus::kPending) + count(CaseStatus::kRunning) == 0;
     const std::size_t axes = std::max<std::size_t>(1, l.axis_keys.size());
     auto grid_values = [&](std::size_t g) {
       return std::vector<double>(grid.begin() + static_cast<std::ptrdiff_t>(g * axes),
@@ -147,7 +149,7 @@ int PrintStatus(const std::string& path, bool json) {
     }
     std::string state = complete ? "complete" : "incomplete";
     if (flagged > 0) state += fmt::format(", {} of {} grid points flagged", flagged, agg.size());
-    if (counts[3] > 0) state += fmt::format(", {} cases failed", counts[3]);
+    if (count(CaseStatus::kFailed) > 0) state += fmt::format(", {} cases failed", count(CaseStatus::kFailed));
     const std::string name = a.RootAttribute("campaign_name");
     if (json) {
       Json j;
@@ -159,31 +161,29 @@ int PrintStatus(const std::string& path, bool json) {
       j["grid_points"] = l.grid_points;
       j["replicas"] = l.replicas;
       j["adaptive"] = l.adaptive_rounds > 0;
-      j["pending"] = counts[0];
-      j["running"] = counts[1];
-      j["done"] = counts[2];
-      j["failed"] = counts[3];
-      j["reserved"] = counts[4];
+      for (std::size_t code = 0; code < counts.size(); ++code) j[std::string(kCaseStatusNames[code])] = counts[code];
       j["complete"] = complete;
       j["state"] = state;
       j["flagged_grid_points"] = flagged;
       Json flag_counts = Json::object();
-      for (int bit = 0; bit < kFlagBits; ++bit) flag_counts[archive::AggregateFlagNames(1 << bit).at(0)] = per_flag[bit];
+      for (int bit = 0; bit < kFlagBits; ++bit)
+        flag_counts[archive::AggregateFlagNames(1 << bit).at(0)] = per_flag[bit];
       j["flag_counts"] = flag_counts;
       j["failure_reasons"] = reasons;
       Json failures = Json::array();
       for (std::size_t c : failed_cases) {
-        failures.push_back({{"case", c}, {"grid_index", s.grid_index[c]}, {"replica", s.replica[c]},
-                            {"reason", s.reason[c]}});
+        failures.push_back(
+            {{"case", c}, {"grid_index", s.grid_index[c]}, {"replica", s.replica[c]}, {"reason", s.reason[c]}});
       }
       j["failures"] = failures;
       Json nonstationary = Json::array();
       for (std::size_t c : nonstationary_cases) {
-        nonstationary.push_back({{"case", c},
-                                 {"grid_index", s.grid_index[c]},
-                                 {"replica", s.replica[c]},
-                                 {"delta_z", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) & 0xffu)},
-                                 {"I_period", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) >> kIFlagShift)}});
+        nonstationary.push_back(
+            {{"case", c},
+             {"grid_index", s.grid_index[c]},
+             {"replica", s.replica[c]},
+             {"delta_z", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) & 0xffu)},
+             {"I_period", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) >> kIFlagShift)}});
       }
       j["nonstationary_cases"] = nonstationary;
       j["modified_cases"] = modified_cases;
@@ -243,8 +243,10 @@ int PrintStatus(const std::string& path, bool json) {
       for (const auto& k : l.axis_keys) keys += (keys.empty() ? "" : ", ") + k;
       std::printf("axes     %s\n", keys.c_str());
     }
-    std::printf("progress %d done, %d failed, %d running, %d pending", counts[2], counts[3], counts[1], counts[0]);
-    if (counts[4] > 0) std::printf(", %d reserved (adaptive replicas not requested)", counts[4]);
+    std::printf("progress %d done, %d failed, %d running, %d pending", count(CaseStatus::kDone),
+                count(CaseStatus::kFailed), count(CaseStatus::kRunning), count(CaseStatus::kPending));
+    if (count(CaseStatus::kReserved) > 0)
+      std::printf(", %d reserved (adaptive replicas not requested)", count(CaseStatus::kReserved));
     std::printf("  (%s%s)\n", state.c_str(), complete ? "" : ": vibrobed resume continues it");
     if (!failed_cases.empty()) {
       std::printf("\nfailures by reason\n");
@@ -264,9 +266,10 @@ int PrintStatus(const std::string& path, bool json) {
         std::printf("%s%zu", k ? ", " : "case ", nonstationary_cases[k]);
       }
       std::printf("%s\n", nonstationary_cases.size() > 20 ? ", ..." : "");
-      std::printf("  (drift: the window's halves differ by > 3 sem; late_transient: the transient found in the data "
-                  "ends late in the window; few_samples: the window is too short to tell; status --json lists "
-                  "each case's flags)\n");
+      std::printf(
+          "  (drift: the window's halves differ by > 3 sem; late_transient: the transient found in the data "
+          "ends late in the window; few_samples: the window is too short to tell; status --json lists "
+          "each case's flags)\n");
     }
     if (!modified_cases.empty()) {
       std::printf("\n%zu case(s) modified by a physics override (see the rerun runs in /runs/command)\n",
@@ -277,21 +280,24 @@ int PrintStatus(const std::string& path, bool json) {
                 "p(I)", "memory slope", "flags", l.adaptive_rounds > 0 ? " adaptive" : "");
     for (std::size_t g = 0; g < agg.size(); ++g) {
       const auto& r = agg[g];
-      const std::string memory = std::isfinite(r.memory_slope)
-                                     ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope, r.memory_slope_se, P(r.memory_p))
-                                     : "-";
+      const std::string memory = std::isfinite(r.memory_slope) ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope,
+                                                                             r.memory_slope_se, P(r.memory_p))
+                                                               : "-";
       std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s", ParamLabel(l.axis_keys, grid_values(g)).c_str(),
                   PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(),
                   fmt::format("{}/{}", r.done, r.failed).c_str(), P(r.delta_z_halves_p).c_str(),
                   P(r.I_halves_p).c_str(), memory.c_str(), FlagLetters(r.flags).c_str());
       if (l.adaptive_rounds > 0) {
-        std::printf(" %s", last[g].round < 0 ? "-" : fmt::format("{} (round {})", DecisionName(last[g].decision.decision),
-                                                                 last[g].round).c_str());
+        std::printf(" %s",
+                    last[g].round < 0
+                        ? "-"
+                        : fmt::format("{} (round {})", DecisionName(last[g].decision.decision), last[g].round).c_str());
       }
       std::printf("\n");
     }
-    std::printf("\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "
-                "its p (2.2)\n");
+    std::printf(
+        "\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "
+        "its p (2.2)\n");
     std::printf("flags (docs/STATISTICS.md 2; '.' = not raised)\n");
     for (int bit = 0; bit < kFlagBits; ++bit) std::printf("  %c %s\n", kFlagLetters[bit], FlagExplanation(bit));
     const double n = static_cast<double>(agg.size());

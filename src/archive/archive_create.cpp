@@ -77,7 +77,8 @@ void CreateColumn(hid_t file, const Column& c, const Layout& layout) {
   CheckStatus(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_ALLOC), "H5Pset_fill_time");
   H5Handle type = TypeOf(c.type);
   // Status starts pending and a case unmodified (0); other integers -1: not written.
-  const std::int64_t fill_i64 = std::string(c.name) == "cases/status" || std::string(c.name) == "cases/modified" ? 0 : -1;
+  const std::int64_t fill_i64 =
+      std::string(c.name) == "cases/status" || std::string(c.name) == "cases/modified" ? 0 : -1;
   const std::int32_t fill_i32 = static_cast<std::int32_t>(fill_i64);
   const std::uint64_t fill_u64 = 0;
   const double fill_f64 = kNaN;
@@ -104,6 +105,7 @@ void CreateColumn(hid_t file, const Column& c, const Layout& layout) {
               H5Dclose};
   WriteStringAttribute(ds.get(), "units", c.units);
   WriteStringAttribute(ds.get(), "description", c.description);
+  if (c.enum_text != nullptr) WriteStringAttribute(ds.get(), "enum", c.enum_text());
 }
 
 // Every dataset of the layout, then the provenance texts and attributes.

@@ -1,5 +1,7 @@
 #include "schema.hpp"
 
+#include "vibrobed/core/case_result.hpp"
+
 namespace vibrobed::archive {
 
 const std::vector<Column>& Columns() {
@@ -18,7 +20,8 @@ const std::vector<Column>& Columns() {
       {"cases/dc", T::kF64, S::kCases, "length", "tube centre-line width Dc (NaN without tube)"},
       // Status: written by the worker.
       {"cases/status", T::kI32, S::kCases, "enum",
-       "0 pending, 1 running, 2 done, 3 failed, 4 reserved (an adaptive replica not requested)"},
+       "the case's status; attribute 'enum' lists each code with its name (reserved: an adaptive replica not "
+       "requested)", 1, &StatusEnumText},
       {"cases/reason", T::kReason, S::kCases, "text", "why the case failed or was interrupted"},
       {"cases/modified", T::kI32, S::kCases, "1",
        "1: the last attempt ran with a physics override (rerun --set --allow-physics-change, recorded in "

@@ -33,6 +33,9 @@ struct Column {
   const char* units;
   const char* description;
   int since = 1;  // first schema version with this dataset (older archives read it as missing)
+  // An "enum" column's codes and names ("0 pending\n1 running..."), stored as
+  // its attribute 'enum', so that readers take them from the file; or nullptr.
+  std::string (*enum_text)() = nullptr;
 };
 
 // Every dataset of the archive (snapshot ones only when frames > 0, /adaptive only

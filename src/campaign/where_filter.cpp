@@ -3,16 +3,15 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <optional>
+
+#include "vibrobed/core/case_result.hpp"
 
 namespace vibrobed::campaign {
 
 double StatusCode(const std::string& name) {
-  if (name == "pending") return 0;
-  if (name == "running") return 1;
-  if (name == "done") return 2;
-  if (name == "failed") return 3;
-  if (name == "reserved") return 4;
-  return -1;
+  const std::optional<CaseStatus> status = StatusFromName(name);
+  return status ? static_cast<double>(*status) : -1.0;
 }
 
 namespace {

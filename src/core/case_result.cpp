@@ -3,19 +3,25 @@
 namespace vibrobed {
 
 const char* StatusName(CaseStatus status) {
-  switch (status) {
-    case CaseStatus::kPending:
-      return "pending";
-    case CaseStatus::kRunning:
-      return "running";
-    case CaseStatus::kDone:
-      return "done";
-    case CaseStatus::kFailed:
-      return "failed";
-    case CaseStatus::kReserved:
-      return "reserved";
+  const auto code = static_cast<std::size_t>(status);
+  // The names are literals, so data() is NUL-terminated.
+  return code < kCaseStatusNames.size() ? kCaseStatusNames[code].data() : "unknown";
+}
+
+std::optional<CaseStatus> StatusFromName(std::string_view name) {
+  for (std::size_t code = 0; code < kCaseStatusNames.size(); ++code) {
+    if (kCaseStatusNames[code] == name) return static_cast<CaseStatus>(code);
   }
-  return "unknown";
+  return std::nullopt;
+}
+
+std::string StatusEnumText() {
+  std::string text;
+  for (std::size_t code = 0; code < kCaseStatusNames.size(); ++code) {
+    if (code > 0) text += '\n';
+    text += std::to_string(code) + ' ' + std::string(kCaseStatusNames[code]);
+  }
+  return text;
 }
 
 }  // namespace vibrobed

@@ -12,8 +12,7 @@ of the code itself (accuracy, scheduler model): vibrobed.studies.
 """
 
 try:
-    from .archive import (DONE, FAILED, PENDING, RUNNING, STATUS_NAMES, Archive, ArchiveError, Geometry,
-                          open_archive)
+    from .archive import Archive, ArchiveError, Geometry, open_archive
 except ModuleNotFoundError as _e:  # this interpreter lacks a dependency: say which, and where to get it
     if _e.name not in ("numpy", "h5py"):
         raise
@@ -27,5 +26,6 @@ __version__ = "0.1.0"  # the C++ project's version (CMakeLists.txt)
 
 open = open_archive  # noqa: A001 (vibrobed.open(path), like xarray.open_dataset)
 
-__all__ = ["Archive", "ArchiveError", "Geometry", "open", "open_archive", "STATUS_NAMES", "PENDING", "RUNNING",
-           "DONE", "FAILED", "__version__"]
+# Status codes are the archive's own (Archive.status_names, status_code("done")),
+# read from the file: no table of them here.
+__all__ = ["Archive", "ArchiveError", "Geometry", "open", "open_archive", "__version__"]

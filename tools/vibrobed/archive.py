@@ -18,8 +18,10 @@ Needs h5py and numpy; pandas and xarray only for to_pandas/to_xarray.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,8 +34,6 @@ except ImportError:  # pragma: no cover
 FORMAT_NAME = "vibrobed-archive"
 SCHEMA_VERSION = 2
 
-PENDING, RUNNING, DONE, FAILED, RESERVED = 0, 1, 2, 3, 4
-STATUS_NAMES = {PENDING: "pending", RUNNING: "running", DONE: "done", FAILED: "failed", RESERVED: "reserved"}
 
 # Bits of aggregates/flags (include/vibrobed/archive/archive.hpp AggregateFlag,
 # docs/STATISTICS.md 2): name, one-letter code, what it means for the numbers.
@@ -230,6 +230,19 @@ AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
 
 class ArchiveError(Exception):
     """The file is missing, not HDF5, not a vibrobed archive, or inconsistent."""
+
+
+def _enum_table(ds) -> dict[int, str]:
+    """Code -> name of an "enum" dataset, from the file itself: its attribute
+    'enum' ("0 pending\\n1 running...", the C++ table kCaseStatusNames), or, in
+    archives written before that attribute, the codes its description lists
+    ("0 pending, 1 running, 2 done, ...")."""
+    text = _text(ds.attrs.get("enum", b"")) or _text(ds.attrs.get("description", b""))
+    table = {int(code): name for code, name in re.findall(r"(?:^|[\s,])(\d+) ([a-z_]+)", text)}
+    if not table:
+        raise ArchiveError(f"{ds.file.filename}: {ds.name} lists no codes (no attribute 'enum', no codes in its "
+                           f"description)")
+    return table
 
 
 def _text(value) -> str:
@@ -546,10 +559,40 @@ class Archive:
     def status(self) -> np.ndarray:
         return self.case("status").astype(int)
 
+    def enum_names(self, name: str) -> dict[int, str]:
+        """Code -> name of an enum dataset ("cases/status", "attempts/outcome"), as the archive spells it."""
+        if name not in self._enum_cache:
+            self._enum_cache[name] = _enum_table(self.h5[name])
+        return self._enum_cache[name]
+
+    @functools.cached_property
+    def _enum_cache(self) -> dict[str, dict[int, str]]:
+        return {}
+
+    @property
+    def status_names(self) -> dict[int, str]:
+        """Code -> name of the case statuses (pending, running, done, failed, reserved)."""
+        return self.enum_names("cases/status")
+
+    def status_code(self, name: str) -> int:
+        """The code of the case status `name` ("done"), as this archive spells it."""
+        for code, known in self.status_names.items():
+            if known == name:
+                return code
+        raise ArchiveError(f"'{self.path}': no case status '{name}' (it has {', '.join(self.status_names.values())})")
+
+    def status_name(self, code) -> str:
+        """The name of a case status code ("done"), or the code as text if the archive does not name it."""
+        return self.status_names.get(int(code), str(int(code)))
+
+    def has_status(self, *names: str) -> np.ndarray:
+        """Boolean mask of the cases whose status is one of `names`."""
+        return np.isin(self.status, [self.status_code(n) for n in names])
+
     @property
     def counts(self) -> dict[str, int]:
         s = self.status
-        return {name: int(np.count_nonzero(s == code)) for code, name in STATUS_NAMES.items()}
+        return {name: int(np.count_nonzero(s == code)) for code, name in self.status_names.items()}
 
     @property
     def n_done(self) -> int:
@@ -558,7 +601,7 @@ class Archive:
     @property
     def done(self) -> np.ndarray:
         """Boolean mask of the done cases (the only ones whose results count)."""
-        return self.status == DONE
+        return self.has_status("done")
 
     @property
     def partial(self) -> bool:
@@ -624,7 +667,7 @@ class Archive:
         for k in ("delta_z_n", "I_n", "done", "failed", "requested", "nonstationary", "flags"):
             out[k] = np.zeros(G, dtype=int)
         gi = self.case("grid_index").astype(int)
-        s = self.status
+        is_done, is_failed, is_reserved = self.has_status("done"), self.has_status("failed"), self.has_status("reserved")
         dz, flux = self.case("delta_z_mean"), self.case("I")
         initial = self.case("initial_delta_z")
         halves = {"delta_z": self.case("delta_z_halves_diff"), "I": self.case("I_period_halves_diff")}
@@ -633,10 +676,10 @@ class Archive:
             np.zeros(self.n_cases, dtype=int)
         for g in range(G):
             mine = gi == g
-            out["done"][g] = np.count_nonzero(mine & (s == DONE))
-            out["failed"][g] = np.count_nonzero(mine & (s == FAILED))
-            out["requested"][g] = np.count_nonzero(mine & (s != RESERVED))
-            sel = mine & (s == DONE)
+            out["done"][g] = np.count_nonzero(mine & is_done)
+            out["failed"][g] = np.count_nonzero(mine & is_failed)
+            out["requested"][g] = np.count_nonzero(mine & ~is_reserved)
+            sel = mine & is_done
             out["nonstationary"][g] = np.count_nonzero(sel & (flags != 0))
             for name, col in (("delta_z", dz), ("I", flux)):
                 v = col[sel]
@@ -729,11 +772,10 @@ class Archive:
     # -- failures, attempts, runs, provenance ----------------------------
     def failures(self) -> list[dict]:
         """Failed cases, with reason, host, rank and step."""
-        s = self.status
         reason, host = self.case("reason"), self.case("host")
         rank, step = self.case("worker_rank"), self.case("fail_step")
         out = []
-        for c in np.flatnonzero(s == FAILED):
+        for c in np.flatnonzero(self.has_status("failed")):
             out.append({"case": int(c), "grid": self.grid_label(int(self.case("grid_index")[c])),
                         "replica": int(self.case("replica")[c]), "reason": reason[c], "host": host[c],
                         "rank": int(rank[c]), "fail_step": int(step[c])})
@@ -743,9 +785,9 @@ class Archive:
         """Pending and running cases (running = interrupted or still going)."""
         s = self.status
         reason = self.case("reason")
-        return [{"case": int(c), "status": STATUS_NAMES[int(s[c])], "grid": self.grid_label(int(self.case("grid_index")[c])),
+        return [{"case": int(c), "status": self.status_name(s[c]), "grid": self.grid_label(int(self.case("grid_index")[c])),
                  "replica": int(self.case("replica")[c]), "reason": reason[c]}
-                for c in np.flatnonzero((s == PENDING) | (s == RUNNING))]
+                for c in np.flatnonzero(self.has_status("pending", "running"))]
 
     def attempts(self) -> list[dict]:
         ids = np.asarray(self.read("attempts/case_id"))

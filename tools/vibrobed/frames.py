@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from .archive import DONE, SCHEMA, STATUS_NAMES, Archive
+from .archive import SCHEMA, Archive
 
 # Columns every version-1 archive has (Archive() refuses a file without them).
 REQUIRED_COLUMNS = ("case_id", "grid_index", "replica", "seed", "status", "gamma", "omega", "dc")
@@ -85,11 +85,11 @@ def cases_frame(a: Archive, done_only: bool = False):
         col = a.case(name)
         data[name] = list(col) if isinstance(col, list) else np.asarray(col)
     status = np.asarray(data["status"]).astype(int)
-    data["status_name"] = [STATUS_NAMES.get(int(s), str(int(s))) for s in status]
+    data["status_name"] = [a.status_name(s) for s in status]
     df = pd.DataFrame(data)
     df.index = pd.Index(np.asarray(data.get("case_id", np.arange(a.n_cases))).astype(int), name="case")
     if done_only:
-        df = df[status == DONE]
+        df = df[status == a.status_code("done")]
     df.attrs.update({"archive": a.path, "campaign": a.campaign_name, "axes": list(a.axes),
                      "units": {c: a.units(c) for c in per_case_columns(a)}})
     return df
@@ -110,7 +110,7 @@ def cases_dataset(a: Archive, done_only: bool = True):
                if c not in index_keys and c != "status_name" and df[c].dtype.kind in "biuf"]
     table = df[index_keys + numeric].copy()
     if done_only:
-        not_done = status != DONE
+        not_done = status != a.status_code("done")
         for c in numeric:
             if c in ("case_id", "grid_index", "seed", "status"):
                 continue

@@ -309,7 +309,7 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
                        [[u["case"], u["status"], u["grid"], u["replica"], u["reason"]] for u in unfinished],
                        left={1, 2, 4}))
     attempts = a.attempts()
-    odd = [t for t in attempts if t["outcome"] != va.DONE]
+    odd = [t for t in attempts if t["outcome_name"] != "done"]
     p.append(f"<h2>Attempts</h2><p>{len(attempts)} attempt(s) recorded, {len(odd)} not done.</p>")
     if odd:
         p.append(table(["row", "case", "run", "outcome", "reason", "host", "rank", "start", "wall s"],

@@ -5,7 +5,9 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vibrobed/core/particles.hpp"
@@ -15,6 +17,14 @@ namespace vibrobed {
 
 // kReserved: a row of an adaptive campaign that no decision has requested (yet).
 enum class CaseStatus : int { kPending = 0, kRunning = 1, kDone = 2, kFailed = 3, kReserved = 4 };
+
+// The one spelling of the status codes: kCaseStatusNames[code]. The archive
+// exports it (attribute 'enum' of cases/status, docs/ARCHIVE.md), and the
+// where-filter, `vibrobed status` and the Python reader take the names from
+// it, none from a table of its own.
+inline constexpr std::array<std::string_view, 5> kCaseStatusNames = {"pending", "running", "done", "failed",
+                                                                     "reserved"};
+static_assert(kCaseStatusNames.size() == static_cast<std::size_t>(CaseStatus::kReserved) + 1);
 
 // CaseResult::stationarity_flags: delta z in the low bits, the per-period I from here.
 inline constexpr int kIFlagShift = 8;
@@ -90,5 +100,9 @@ struct CaseResult {
 };
 
 const char* StatusName(CaseStatus status);
+// The status named `name` (a kCaseStatusNames entry), or nullopt.
+std::optional<CaseStatus> StatusFromName(std::string_view name);
+// "0 pending\n1 running\n...": the table as the archive stores it.
+std::string StatusEnumText();
 
 }  // namespace vibrobed

@@ -89,12 +89,12 @@ def make_figures(a: va.Archive, rows_per_page: int = 6) -> list[object]:
                     ax_d.set_ylim(*dr)
                 if tr:
                     ax_z.set_xlim(0, tr[1] * 1.02)
-                if status[c] != va.DONE:
-                    text = va.STATUS_NAMES.get(int(status[c]), "?")
+                if status[c] != a.status_code("done"):
+                    text = a.status_name(status[c])
                     if reason[c]:
                         text += ": " + reason[c][:40]
                     ax_z.text(0.5, 0.5, text, transform=ax_z.transAxes, ha="center", va="center", fontsize=7,
-                              color="firebrick" if status[c] == va.FAILED else "0.4", wrap=True)
+                              color="firebrick" if status[c] == a.status_code("failed") else "0.4", wrap=True)
                     continue
                 t, zi, zo, dz = t_all[c], zi_all[c], zo_all[c], dz_all[c]
                 ok = np.isfinite(t)

@@ -60,7 +60,7 @@ def pick(a: va.Archive, case: int | None, frame: int | None) -> tuple[int, int]:
     if not 0 <= case < a.n_cases:
         raise va.ArchiveError(f"case {case} out of range (the archive has {a.n_cases} cases)")
     if not done[case]:
-        raise va.ArchiveError(f"case {case} is {va.STATUS_NAMES.get(int(a.status[case]), '?')}, not done: "
+        raise va.ArchiveError(f"case {case} is {a.status_name(a.status[case])}, not done: "
                               "its snapshots are not valid")
     written = np.flatnonzero(np.isfinite(times[case]))
     if written.size == 0:

@@ -323,8 +323,9 @@ def stage_replicas(args) -> None:
         wall = np.asarray(a.case("wall_s"), float)
         seeds = np.asarray(a.case("seed"))
         status = np.asarray(a.status)
-    ok = status == va.DONE
-    rows = [{"case": i, "seed": int(seeds[i]), "status": va.STATUS_NAMES.get(int(status[i]), "?"),
+        ok = a.has_status("done")
+        names = [a.status_name(code) for code in status]
+    rows = [{"case": i, "seed": int(seeds[i]), "status": names[i],
              "delta_z_mean": dz[i], "delta_z_sem_within": sem_in[i], "wall_s": wall[i]} for i in range(len(dz))]
     write_csv(os.path.join(args.out, "replica_cases.csv"), rows)
     dz, sem_in, wall = dz[ok], sem_in[ok], wall[ok]
