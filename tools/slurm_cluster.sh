@@ -214,42 +214,6 @@ write_conf() {
             cluster="vbc$ID" "host=$host($NET.254)" ctld_port="$ctld_port" slurmd_port=6818 \
             socket="$RUNDIR/munge/munge.sock" spool="$RUNDIR/spool/%n" slurmd_pid="$DIR/run/slurmd-%n.pid" \
             slurmd_log="$LOGDIR/slurmd-%n.log" slurmd_timeout=20 extra="MessageTimeout=10"
-SlurmUser=root
-SlurmdUser=root
-AuthType=auth/munge
-CredType=cred/munge
-AuthInfo=socket=$RUNDIR/munge/munge.sock,cred_expire=10
-StateSaveLocation=$DIR/state
-SlurmdSpoolDir=$RUNDIR/spool/%n
-SlurmctldPidFile=$CTLD_PID
-SlurmdPidFile=$DIR/run/slurmd-%n.pid
-SlurmctldLogFile=$LOGDIR/slurmctld.log
-SlurmdLogFile=$LOGDIR/slurmd-%n.log
-SlurmctldDebug=info
-SlurmdDebug=info
-MailProg=/bin/true
-PlugStackConfig=$DIR/plugstack.conf
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-JobAcctGatherType=jobacct_gather/none
-AccountingStorageType=accounting_storage/none
-JobCompType=jobcomp/filetxt
-JobCompLoc=$LOGDIR/jobcomp.log
-MpiDefault=none
-SwitchType=switch/none
-SchedulerType=sched/backfill
-SelectType=select/cons_tres
-SelectTypeParameters=CR_Core
-SchedulerParameters=sched_interval=1,bf_interval=2
-SlurmdParameters=config_overrides
-ReturnToService=2
-MinJobAge=300
-KillWait=5
-InactiveLimit=0
-SlurmctldTimeout=60
-SlurmdTimeout=20
-MessageTimeout=10
-EOF
         for n in "${NODES[@]}"; do
             i=$((i + 1))
             echo "NodeName=$n NodeAddr=$NET.$i NodeHostname=$n CPUs=1 State=UNKNOWN"
