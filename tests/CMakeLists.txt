@@ -34,6 +34,8 @@ if(NOT VIBROBED_CORE_ONLY)
                        ENVIRONMENT "VIBROBED_PYTHON=${Python3_EXECUTABLE}")
 endif()
 
+add_subdirectory(lint)  # clang-tidy over src/ (ctest -L lint)
+
 # The core must stay free of MPI and HDF5 (style rule 1).
 add_test(NAME core_includes_no_mpi_or_hdf5
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)

@@ -29,7 +29,7 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
   using J = nlohmann::ordered_json;
   const CaseMonitors& m = r.monitors;
   J overlap = J::object();
-  static const char* kNames[] = {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"};
+  constexpr const char* kNames[] = {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"};
   for (int k = 0; k < kPairClassCount; ++k) overlap[kNames[k]] = Number(m.max_overlap[k]);
   J profile = J::object();
   for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) profile[kPhaseNames[k]] = Number(r.profile.seconds[k]);

@@ -21,8 +21,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-constexpr auto Number = JsonNumber;
-
 // One letter per aggregate flag bit (AggregateFlag), for the table.
 constexpr char kFlagLetters[] = {'F', 'D', 'M', 'T', 'R', 'X'};
 constexpr int kFlagBits = 6;
@@ -192,30 +190,30 @@ int PrintStatus(const std::string& path, bool json) {
         const auto& r = agg[g];
         const auto v = grid_values(g);
         Json point = Json::object();
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = Number(v[k]);
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = JsonNumber(v[k]);
         Json row;
         row["grid_index"] = g;
         row["params"] = Json::array();
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(Number(v[k]));
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(JsonNumber(v[k]));
         row["point"] = point;
-        row["delta_z_mean"] = Number(r.delta_z_mean);
-        row["delta_z_sd"] = Number(r.delta_z_sd);
-        row["delta_z_sem"] = Number(r.delta_z_sem);
+        row["delta_z_mean"] = JsonNumber(r.delta_z_mean);
+        row["delta_z_sd"] = JsonNumber(r.delta_z_sd);
+        row["delta_z_sem"] = JsonNumber(r.delta_z_sem);
         row["delta_z_n"] = r.delta_z_n;
-        row["I_mean"] = Number(r.I_mean);
-        row["I_sd"] = Number(r.I_sd);
-        row["I_sem"] = Number(r.I_sem);
+        row["I_mean"] = JsonNumber(r.I_mean);
+        row["I_sd"] = JsonNumber(r.I_sd);
+        row["I_sem"] = JsonNumber(r.I_sem);
         row["I_n"] = r.I_n;
         row["done"] = r.done;
         row["failed"] = r.failed;
         row["requested"] = r.requested;
-        row["failure_fraction"] = Number(r.failure_fraction);
+        row["failure_fraction"] = JsonNumber(r.failure_fraction);
         row["nonstationary"] = r.nonstationary;
-        row["delta_z_halves_p"] = Number(r.delta_z_halves_p);
-        row["I_halves_p"] = Number(r.I_halves_p);
-        row["memory_slope"] = Number(r.memory_slope);
-        row["memory_slope_se"] = Number(r.memory_slope_se);
-        row["memory_p"] = Number(r.memory_p);
+        row["delta_z_halves_p"] = JsonNumber(r.delta_z_halves_p);
+        row["I_halves_p"] = JsonNumber(r.I_halves_p);
+        row["memory_slope"] = JsonNumber(r.memory_slope);
+        row["memory_slope_se"] = JsonNumber(r.memory_slope_se);
+        row["memory_p"] = JsonNumber(r.memory_p);
         row["flags"] = archive::AggregateFlagNames(r.flags);
         row["flag_bits"] = r.flags;
         if (l.adaptive_rounds > 0) {
@@ -226,8 +224,8 @@ int PrintStatus(const std::string& path, bool json) {
                                                {"requested", d.decision.requested},
                                                {"done", d.decision.done},
                                                {"failed", d.decision.failed},
-                                               {"delta_z_sem", Number(d.decision.delta_z_sem)},
-                                               {"I_sem", Number(d.decision.I_sem)}};
+                                               {"delta_z_sem", JsonNumber(d.decision.delta_z_sem)},
+                                               {"I_sem", JsonNumber(d.decision.I_sem)}};
         }
         rows.push_back(row);
       }

@@ -27,7 +27,7 @@ double MeanIsZeroP(const std::vector<double>& samples) {
 }  // namespace
 
 std::span<const std::pair<const char*, double Aggregate::*>> AggregateF64Columns() {
-  static const std::pair<const char*, double Aggregate::*> kColumns[] = {
+  static constexpr std::pair<const char*, double Aggregate::*> kColumns[] = {
       {"aggregates/delta_z_mean", &Aggregate::delta_z_mean},
       {"aggregates/delta_z_sd", &Aggregate::delta_z_sd},
       {"aggregates/delta_z_sem", &Aggregate::delta_z_sem},
@@ -45,7 +45,7 @@ std::span<const std::pair<const char*, double Aggregate::*>> AggregateF64Columns
 }
 
 std::span<const std::pair<const char*, int Aggregate::*>> AggregateI32Columns() {
-  static const std::pair<const char*, int Aggregate::*> kColumns[] = {
+  static constexpr std::pair<const char*, int Aggregate::*> kColumns[] = {
       {"aggregates/delta_z_n", &Aggregate::delta_z_n},       {"aggregates/I_n", &Aggregate::I_n},
       {"aggregates/done", &Aggregate::done},                 {"aggregates/failed", &Aggregate::failed},
       {"aggregates/requested", &Aggregate::requested},       {"aggregates/nonstationary", &Aggregate::nonstationary},

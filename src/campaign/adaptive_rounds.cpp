@@ -54,8 +54,7 @@ std::vector<std::int64_t> DecideNextRound(const CampaignContext& ctx, archive::A
   const int round = NextRound(rounds);
   if (round >= static_cast<int>(rounds.size())) return {};
   const archive::CaseSummary summary = archive.ReadSummary();
-  const std::vector<archive::Aggregate> aggregates =
-      archive::ComputeAggregates(summary, archive.layout().grid_points);
+  const std::vector<archive::Aggregate> aggregates = archive::ComputeAggregates(summary, archive.layout().grid_points);
   const std::vector<archive::AdaptiveDecision> decisions = DecideRound(ctx.def.adaptive, aggregates);
   archive.WriteAdaptiveRound(round, decisions);
   int more = 0, met = 0, at_max = 0, failed = 0;
@@ -66,8 +65,9 @@ std::vector<std::int64_t> DecideNextRound(const CampaignContext& ctx, archive::A
     failed += d.decision == static_cast<int>(archive::AdaptiveOutcome::kFailureLimit);
   }
   std::vector<int> per_point;
+  per_point.reserve(decisions.size());
   for (const auto& d : decisions) per_point.push_back(d.requested);
-  const std::vector<std::int64_t> requested = MarkRequested(ctx, archive, summary.status, per_point);
+  std::vector<std::int64_t> requested = MarkRequested(ctx, archive, summary.status, per_point);
   std::fprintf(stderr,
                "vibrobed: adaptive round %d: %d grid point(s) at their sem target, %d get more replicas (%zu cases), "
                "%d stopped at max_replicas %d above the target, %d at the failure limit\n",

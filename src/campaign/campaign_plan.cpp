@@ -81,9 +81,12 @@ std::string CheckWritableTarget(const std::string& path, std::uintmax_t bytes_ne
 }
 
 std::uintmax_t EstimatedArchiveBytes(const archive::Layout& l) {
-  const std::uintmax_t per_case = 8 * (80 + 4 * l.max_periods + 2 * l.max_window + 4 * l.flow_nx * l.flow_nz +
-                                       2 * l.snapshot_frames + 4 * l.snapshot_frames * l.sub_particles) +
-                                  archive::kReasonLength + archive::kHostLength;
+  // In std::uintmax_t throughout: frames x sub-particles overflows an int for large snapshot archives.
+  const auto u = [](auto v) { return static_cast<std::uintmax_t>(v); };
+  const std::uintmax_t per_case =
+      8 * (80 + 4 * u(l.max_periods) + 2 * u(l.max_window) + 4 * u(l.flow_nx) * u(l.flow_nz) +
+           2 * u(l.snapshot_frames) + 4 * u(l.snapshot_frames) * u(l.sub_particles)) +
+      archive::kReasonLength + archive::kHostLength;
   return (per_case * static_cast<std::uintmax_t>(l.cases) + (1u << 20)) * 11 / 10;
 }
 

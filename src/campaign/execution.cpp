@@ -31,7 +31,7 @@ constexpr int kTagDone = 4;    // worker -> master: case id, status
 
 Execution::Execution(const mpi::communicator& comm, const CampaignContext& ctx, archive::Archive& archive,
                      std::int64_t run_row, std::int64_t first_attempt, const RunnerOptions& options)
-    : run_start_unix_(UnixTime()),
+    : run_start_unix(UnixTime()),
       comm_(comm),
       ctx_(ctx),
       archive_(archive),
@@ -229,14 +229,14 @@ int Execution::Finalise() {
     code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? kExitSomeFailed : kExitDone);
     if (incomplete && !StopSignalled()) code = kExitResumable;
     archive::RunRecord run;
-    run.kind = kind_;
+    run.kind = kind;
     run.command = options_.command_line;
-    run.start_time = run_start_unix_;
+    run.start_time = run_start_unix;
     run.end_time = UnixTime();
     run.ranks = comm_.size();
     run.git_commit = CurrentBuildInfo(false).git_commit;
     run.exit_code = code;
-    run.setup_s = setup_s_;
+    run.setup_s = setup_s;
     run.scheduler_busy_s = busy_s_;
     run.finalise_s = Since(finalise_start);
     archive_.WriteRun(run_row_, run);
@@ -268,8 +268,8 @@ int ExecuteOnce(const mpi::communicator& comm, const CampaignContext& ctx, archi
                  archive.path().c_str());
   }
   Execution execution(comm, ctx, archive, run_row, first_attempt, options);
-  execution.kind_ = kind;
-  execution.setup_s_ = Since(invoked);
+  execution.kind = kind;
+  execution.setup_s = Since(invoked);
   return execution.Run(todo);
 }
 

@@ -35,9 +35,10 @@ class Execution {
   // Collective. Returns the exit code.
   int Run(std::vector<std::int64_t> todo);
 
-  std::string kind_ = "sweep";
-  double run_start_unix_;
-  double setup_s_ = 0.0;
+  // Recorded in the run's row of /runs.
+  std::string kind = "sweep";
+  double run_start_unix;
+  double setup_s = 0.0;
 
  private:
   void RunSerial(const std::vector<std::int64_t>& todo);

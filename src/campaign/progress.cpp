@@ -1,6 +1,6 @@
 #include "progress.hpp"
 
-#include <time.h>
+#include <time.h>  // NOLINT(modernize-deprecated-headers): POSIX clock_gettime is declared here, not in <ctime>
 
 #include <algorithm>
 #include <cmath>

@@ -64,8 +64,8 @@ struct SceneDocument::Impl {
 SceneValue::SceneValue() = default;
 SceneValue::SceneValue(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
 const std::string& SceneValue::text() const {
-  static const std::string kNone;
-  return impl_ != nullptr ? impl_->text : kNone;
+  static const std::string none;
+  return impl_ != nullptr ? impl_->text : none;
 }
 
 SceneDocument::SceneDocument(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

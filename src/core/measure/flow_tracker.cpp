@@ -7,16 +7,25 @@
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {
+namespace {
+
+// row * width + col of non-negative cell coordinates, computed in std::size_t
+// (also the sizes of the count arrays: CellIndex(rows, width, 0)).
+std::size_t CellIndex(int row, int width, int col) {
+  return static_cast<std::size_t>(row) * static_cast<std::size_t>(width) + static_cast<std::size_t>(col);
+}
+
+}  // namespace
 
 FlowTracker::FlowTracker(const SceneDef& scene) {
   cell_ = scene.grains.shape == GrainShape::kDisc ? 2 * scene.grains.disc_radius : 2 * scene.grains.centre_radius;
   nx_ = std::max(1, static_cast<int>(std::ceil(scene.vessel.width / cell_ - 1e-9)));
   nz_ = std::max(1, static_cast<int>(std::ceil(scene.vessel.height / cell_ - 1e-9)));
-  vertical_.assign(static_cast<std::size_t>(nz_ * (nx_ - 1)), 0);
-  horizontal_.assign(static_cast<std::size_t>((nz_ - 1) * nx_), 0);
+  vertical_.assign(CellIndex(nz_, nx_ - 1, 0), 0);
+  horizontal_.assign(CellIndex(nz_ - 1, nx_, 0), 0);
   period_vertical_ = vertical_;
   period_horizontal_ = horizontal_;
-  disp_x_.assign(static_cast<std::size_t>(nx_ * nz_), 0.0);
+  disp_x_.assign(CellIndex(nz_, nx_, 0), 0.0);
   disp_z_ = disp_x_;
 }
 
@@ -42,7 +51,7 @@ void FlowTracker::Cross(int g, int i, int j) {
   while (ci != i) {
     const int step = i > ci ? 1 : -1;
     const int face = step > 0 ? ci : ci - 1;
-    const std::size_t k = static_cast<std::size_t>(cj * (nx_ - 1) + face);
+    const std::size_t k = CellIndex(cj, nx_ - 1, face);
     vertical_[k] += step;
     period_vertical_[k] += step;
     ++period_gross_count_;
@@ -52,7 +61,7 @@ void FlowTracker::Cross(int g, int i, int j) {
   while (cz != j) {
     const int step = j > cz ? 1 : -1;
     const int face = step > 0 ? cz : cz - 1;
-    const std::size_t k = static_cast<std::size_t>(face * nx_ + i);
+    const std::size_t k = CellIndex(face, nx_, i);
     horizontal_[k] += step;
     period_horizontal_[k] += step;
     ++period_gross_count_;
@@ -82,7 +91,7 @@ void FlowTracker::Strobe(const std::vector<double>& x, const std::vector<double>
   for (std::size_t g = 0; g < x.size(); ++g) {
     int i, j;
     CellOf(strobe_x_[g], strobe_z_[g], i, j);
-    const std::size_t c = static_cast<std::size_t>(j * nx_ + i);
+    const std::size_t c = CellIndex(j, nx_, i);
     disp_x_[c] += x[g] - strobe_x_[g];
     disp_z_[c] += z[g] - strobe_z_[g];
   }
@@ -98,7 +107,7 @@ double FlowTracker::I() const {
 }
 
 void FlowTracker::FlowField(std::vector<double>& jx, std::vector<double>& jz) const {
-  jx.assign(static_cast<std::size_t>(nx_ * nz_), 0.0);
+  jx.assign(CellIndex(nz_, nx_, 0), 0.0);
   jz = jx;
   for (int j = 0; j < nz_; ++j) {
     for (int i = 0; i < nx_; ++i) {
