@@ -105,6 +105,31 @@ def test_every_dataset_is_documented_and_shaped(campaign_archive, snapshot_archi
                 assert ds.shape == want, f"{name}: {ds.shape} != {want}"
 
 
+def test_status_names_come_from_the_archive(campaign_archive, tmp_path):
+    """cases/status carries its code table (attribute 'enum', from the C++ kCaseStatusNames); an archive
+    written before that attribute is read from the codes its description lists."""
+    cpp = (ROOT / "include" / "vibrobed" / "core" / "case_result.hpp").read_text()
+    names = re.search(r"kCaseStatusNames = \{([^}]*)\}", cpp).group(1)
+    expected = dict(enumerate(re.findall(r'"([a-z]+)"', names)))
+    assert expected[2] == "done" and len(expected) == 5
+    with h5py.File(campaign_archive, "r") as f:
+        assert va._text(f["cases/status"].attrs["enum"]).splitlines() == [f"{c} {n}" for c, n in expected.items()]
+    old = tmp_path / "before_the_enum_attribute.h5"
+    shutil.copy(campaign_archive, old)
+    with h5py.File(old, "r+") as f:
+        ds = f["cases/status"]
+        del ds.attrs["enum"]
+        ds.attrs["description"] = np.bytes_(
+            "0 pending, 1 running, 2 done, 3 failed, 4 reserved (an adaptive replica not requested)")
+    for path in (campaign_archive, old):
+        with va.open_archive(str(path)) as a:
+            assert a.status_names == expected
+            assert a.status_code("done") == 2 and a.status_name(3) == "failed"
+            assert a.counts["done"] == CAMPAIGN_CASES and bool(a.done.all())
+            with pytest.raises(va.ArchiveError, match="no case status 'finished'"):
+                a.status_code("finished")
+
+
 def test_stored_aggregates_agree_with_case_rows(campaign_archive):
     with va.open_archive(str(campaign_archive)) as a:
         stored, computed = a.stored_aggregates(), a.compute_aggregates()
