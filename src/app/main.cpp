@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <limits>
 
 #include "commands.hpp"
@@ -111,8 +112,12 @@ std::string JoinArgs(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  using namespace vibrobed;
+namespace {
+
+int Main(int argc, char** argv) {
+  namespace app = vibrobed::app;
+  namespace campaign = vibrobed::campaign;
+  namespace scene = vibrobed::scene;
   CLI::App cli{"vibrobed: a vibrated bed of composite grains with a tube (Maeno 1995), in campaigns"};
   cli.require_subcommand(0, 1);
   cli.fallthrough();  // -v, -q also after the subcommand: vibrobed status FILE -q
@@ -239,4 +244,19 @@ int main(int argc, char** argv) {
   if (resume_cmd->parsed()) return campaign::Resume(world, archive_path, runner);
   if (extend_cmd->parsed()) return campaign::Extend(world, archive_path, campaign_file, runner);
   return campaign::Rerun(world, archive_path, selection, runner);
+}
+
+}  // namespace
+
+// Every command reports its own errors and exit code; what escapes is a bug,
+// reported in one line with exit code 1 instead of std::terminate's abort.
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vibrobed: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "vibrobed: internal error (unknown exception)\n");
+  }
+  return vibrobed::campaign::kExitInternal;
 }

@@ -156,6 +156,7 @@ std::string OneOf(const toml::node& n, std::span<const std::string> options, std
 template <class E, std::size_t N>
 E Choice(const toml::node& n, const std::array<std::pair<std::string_view, E>, N>& options, std::string_view what) {
   std::vector<std::string> names;
+  names.reserve(N);
   for (const auto& option : options) names.emplace_back(option.first);
   const std::string s = OneOf(n, names, what);
   for (const auto& option : options) {
@@ -312,6 +313,7 @@ std::vector<std::string> BuildSectionNames() {
 
 std::vector<std::string> BuildDottedKeys() {
   std::vector<std::string> keys;
+  keys.reserve(std::size(kKeys));
   for (const KeySpec& spec : kKeys) keys.push_back(fmt::format("{}.{}", spec.section, spec.key));
   return keys;
 }
