@@ -55,7 +55,7 @@ std::span<const std::pair<const char*, int Aggregate::*>> AggregateI32Columns() 
 }
 
 std::vector<std::string> AggregateFlagNames(int flags) {
-  static const char* kNames[] = {"failures", "drift", "memory", "target_missed", "few_replicas", "modified"};
+  static constexpr const char* kNames[] = {"failures", "drift", "memory", "target_missed", "few_replicas", "modified"};
   std::vector<std::string> names;
   for (int bit = 0; bit < 6; ++bit) {
     if (flags & (1 << bit)) names.emplace_back(kNames[bit]);
