@@ -58,8 +58,10 @@ void PlaceGrainsOnLattice(World& world, std::uint64_t seed) {
   if (init.lattice_rows > 0) {
     const int cols = (count + init.lattice_rows - 1) / init.lattice_rows;
     const double sx = width / cols;
-    for (int k = 0; k < count; ++k)  // row k / cols, column k % cols
-      place(k, (k % cols + 0.5) * sx, init.lattice_z0 + static_cast<double>(k / cols) * init.lattice_spacing);
+    for (int k = 0; k < count; ++k) {
+      const int row = k / cols;  // whole rows of cols grains
+      place(k, (k % cols + 0.5) * sx, init.lattice_z0 + row * init.lattice_spacing);
+    }
     return;
   }
   const double a = init.lattice_spacing;
