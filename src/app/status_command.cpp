@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -14,14 +15,13 @@
 #include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/core/case_result.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
 
 namespace vibrobed::app {
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-constexpr auto Number = JsonNumber;
 
 // One letter per aggregate flag bit (AggregateFlag), for the table.
 constexpr char kFlagLetters[] = {'F', 'D', 'M', 'T', 'R', 'X'};
@@ -61,7 +61,6 @@ const char* DecisionName(int decision) {
       return "not reached";
   }
 }
-
 
 std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values) {
   std::string label;
@@ -137,11 +136,12 @@ int PrintStatus(const std::string& path, bool json) {
     // From the case rows, not /aggregates: an interrupted campaign has none yet.
     std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
-    int counts[5] = {0, 0, 0, 0, 0};
+    std::array<int, kCaseStatusNames.size()> counts{};  // per status code
     for (int st : s.status) {
-      if (st >= 0 && st < 5) ++counts[st];
+      if (st >= 0 && st < static_cast<int>(counts.size())) ++counts[static_cast<std::size_t>(st)];
     }
-    const bool complete = counts[0] + counts[1] == 0;
+    const auto count = [&counts](CaseStatus status) { return counts[static_cast<std::size_t>(status)]; };
+    const bool complete = count(CaseStatus::kPending) + count(CaseStatus::kRunning) == 0;
     const std::size_t axes = std::max<std::size_t>(1, l.axis_keys.size());
     auto grid_values = [&](std::size_t g) {
       return std::vector<double>(grid.begin() + static_cast<std::ptrdiff_t>(g * axes),
@@ -186,7 +186,7 @@ int PrintStatus(const std::string& path, bool json) {
     }
     std::string state = complete ? "complete" : "incomplete";
     if (flagged > 0) state += fmt::format(", {} of {} grid points flagged", flagged, agg.size());
-    if (counts[3] > 0) state += fmt::format(", {} cases failed", counts[3]);
+    if (count(CaseStatus::kFailed) > 0) state += fmt::format(", {} cases failed", count(CaseStatus::kFailed));
     const std::string name = a.RootAttribute("campaign_name");
     const std::vector<std::vector<BedGridValue>> bed = BedByGridPoint(a, s, l.grid_points);
     if (json) {
@@ -199,31 +199,29 @@ int PrintStatus(const std::string& path, bool json) {
       j["grid_points"] = l.grid_points;
       j["replicas"] = l.replicas;
       j["adaptive"] = l.adaptive_rounds > 0;
-      j["pending"] = counts[0];
-      j["running"] = counts[1];
-      j["done"] = counts[2];
-      j["failed"] = counts[3];
-      j["reserved"] = counts[4];
+      for (std::size_t code = 0; code < counts.size(); ++code) j[std::string(kCaseStatusNames[code])] = counts[code];
       j["complete"] = complete;
       j["state"] = state;
       j["flagged_grid_points"] = flagged;
       Json flag_counts = Json::object();
-      for (int bit = 0; bit < kFlagBits; ++bit) flag_counts[archive::AggregateFlagNames(1 << bit).at(0)] = per_flag[bit];
+      for (int bit = 0; bit < kFlagBits; ++bit)
+        flag_counts[archive::AggregateFlagNames(1 << bit).at(0)] = per_flag[bit];
       j["flag_counts"] = flag_counts;
       j["failure_reasons"] = reasons;
       Json failures = Json::array();
       for (std::size_t c : failed_cases) {
-        failures.push_back({{"case", c}, {"grid_index", s.grid_index[c]}, {"replica", s.replica[c]},
-                            {"reason", s.reason[c]}});
+        failures.push_back(
+            {{"case", c}, {"grid_index", s.grid_index[c]}, {"replica", s.replica[c]}, {"reason", s.reason[c]}});
       }
       j["failures"] = failures;
       Json nonstationary = Json::array();
       for (std::size_t c : nonstationary_cases) {
-        nonstationary.push_back({{"case", c},
-                                 {"grid_index", s.grid_index[c]},
-                                 {"replica", s.replica[c]},
-                                 {"delta_z", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) & 0xffu)},
-                                 {"I_period", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) >> kIFlagShift)}});
+        nonstationary.push_back(
+            {{"case", c},
+             {"grid_index", s.grid_index[c]},
+             {"replica", s.replica[c]},
+             {"delta_z", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) & 0xffu)},
+             {"I_period", StationarityFlagNames(static_cast<std::uint32_t>(s.stationarity_flags[c]) >> kIFlagShift)}});
       }
       j["nonstationary_cases"] = nonstationary;
       j["modified_cases"] = modified_cases;
@@ -232,35 +230,35 @@ int PrintStatus(const std::string& path, bool json) {
         const auto& r = agg[g];
         const auto v = grid_values(g);
         Json point = Json::object();
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = Number(v[k]);
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = JsonNumber(v[k]);
         Json row;
         row["grid_index"] = g;
         row["params"] = Json::array();
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(Number(v[k]));
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(JsonNumber(v[k]));
         row["point"] = point;
-        row["delta_z_mean"] = Number(r.delta_z_mean);
-        row["delta_z_sd"] = Number(r.delta_z_sd);
-        row["delta_z_sem"] = Number(r.delta_z_sem);
+        row["delta_z_mean"] = JsonNumber(r.delta_z_mean);
+        row["delta_z_sd"] = JsonNumber(r.delta_z_sd);
+        row["delta_z_sem"] = JsonNumber(r.delta_z_sem);
         row["delta_z_n"] = r.delta_z_n;
-        row["I_mean"] = Number(r.I_mean);
-        row["I_sd"] = Number(r.I_sd);
-        row["I_sem"] = Number(r.I_sem);
+        row["I_mean"] = JsonNumber(r.I_mean);
+        row["I_sd"] = JsonNumber(r.I_sd);
+        row["I_sem"] = JsonNumber(r.I_sem);
         row["I_n"] = r.I_n;
         row["done"] = r.done;
         row["failed"] = r.failed;
         row["requested"] = r.requested;
-        row["failure_fraction"] = Number(r.failure_fraction);
+        row["failure_fraction"] = JsonNumber(r.failure_fraction);
         row["nonstationary"] = r.nonstationary;
-        row["delta_z_halves_p"] = Number(r.delta_z_halves_p);
-        row["I_halves_p"] = Number(r.I_halves_p);
-        row["memory_slope"] = Number(r.memory_slope);
-        row["memory_slope_se"] = Number(r.memory_slope_se);
-        row["memory_p"] = Number(r.memory_p);
-        row["I_noise_floor_mean"] = Number(r.I_noise_floor_mean);
-        row["I_excess_mean"] = Number(r.I_excess_mean);
-        row["I_excess_sem"] = Number(r.I_excess_sem);
-        row["folded_fraction_mean"] = Number(r.folded_fraction_mean);
-        row["containment_per_period_mean"] = Number(r.containment_per_period_mean);
+        row["delta_z_halves_p"] = JsonNumber(r.delta_z_halves_p);
+        row["I_halves_p"] = JsonNumber(r.I_halves_p);
+        row["memory_slope"] = JsonNumber(r.memory_slope);
+        row["memory_slope_se"] = JsonNumber(r.memory_slope_se);
+        row["memory_p"] = JsonNumber(r.memory_p);
+        row["I_noise_floor_mean"] = JsonNumber(r.I_noise_floor_mean);
+        row["I_excess_mean"] = JsonNumber(r.I_excess_mean);
+        row["I_excess_sem"] = JsonNumber(r.I_excess_sem);
+        row["folded_fraction_mean"] = JsonNumber(r.folded_fraction_mean);
+        row["containment_per_period_mean"] = JsonNumber(r.containment_per_period_mean);
         row["flags"] = archive::AggregateFlagNames(r.flags);
         row["flag_bits"] = r.flags;
         if (g < bed.size() && !bed[g].empty()) row["bed"] = BedStatusJson(bed[g]);
@@ -272,8 +270,8 @@ int PrintStatus(const std::string& path, bool json) {
                                                {"requested", d.decision.requested},
                                                {"done", d.decision.done},
                                                {"failed", d.decision.failed},
-                                               {"delta_z_sem", Number(d.decision.delta_z_sem)},
-                                               {"I_sem", Number(d.decision.I_sem)}};
+                                               {"delta_z_sem", JsonNumber(d.decision.delta_z_sem)},
+                                               {"I_sem", JsonNumber(d.decision.I_sem)}};
         }
         rows.push_back(row);
       }
@@ -289,8 +287,10 @@ int PrintStatus(const std::string& path, bool json) {
       for (const auto& k : l.axis_keys) keys += (keys.empty() ? "" : ", ") + k;
       std::printf("axes     %s\n", keys.c_str());
     }
-    std::printf("progress %d done, %d failed, %d running, %d pending", counts[2], counts[3], counts[1], counts[0]);
-    if (counts[4] > 0) std::printf(", %d reserved (adaptive replicas not requested)", counts[4]);
+    std::printf("progress %d done, %d failed, %d running, %d pending", count(CaseStatus::kDone),
+                count(CaseStatus::kFailed), count(CaseStatus::kRunning), count(CaseStatus::kPending));
+    if (count(CaseStatus::kReserved) > 0)
+      std::printf(", %d reserved (adaptive replicas not requested)", count(CaseStatus::kReserved));
     std::printf("  (%s%s)\n", state.c_str(), complete ? "" : ": vibrobed resume continues it");
     if (!failed_cases.empty()) {
       std::printf("\nfailures by reason\n");
@@ -310,9 +310,10 @@ int PrintStatus(const std::string& path, bool json) {
         std::printf("%s%zu", k ? ", " : "case ", nonstationary_cases[k]);
       }
       std::printf("%s\n", nonstationary_cases.size() > 20 ? ", ..." : "");
-      std::printf("  (drift: the window's halves differ by > 3 sem; late_transient: the transient found in the data "
-                  "ends late in the window; few_samples: the window is too short to tell; status --json lists "
-                  "each case's flags)\n");
+      std::printf(
+          "  (drift: the window's halves differ by > 3 sem; late_transient: the transient found in the data "
+          "ends late in the window; few_samples: the window is too short to tell; status --json lists "
+          "each case's flags)\n");
     }
     if (!modified_cases.empty()) {
       std::printf("\n%zu case(s) modified by a physics override (see the rerun runs in /runs/command)\n",
@@ -323,16 +324,18 @@ int PrintStatus(const std::string& path, bool json) {
                 "p(I)", "memory slope", "flags", l.adaptive_rounds > 0 ? " adaptive" : "");
     for (std::size_t g = 0; g < agg.size(); ++g) {
       const auto& r = agg[g];
-      const std::string memory = std::isfinite(r.memory_slope)
-                                     ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope, r.memory_slope_se, P(r.memory_p))
-                                     : "-";
+      const std::string memory = std::isfinite(r.memory_slope) ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope,
+                                                                             r.memory_slope_se, P(r.memory_p))
+                                                               : "-";
       std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s", ParamLabel(l.axis_keys, grid_values(g)).c_str(),
                   PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(),
                   fmt::format("{}/{}", r.done, r.failed).c_str(), P(r.delta_z_halves_p).c_str(),
                   P(r.I_halves_p).c_str(), memory.c_str(), FlagLetters(r.flags).c_str());
       if (l.adaptive_rounds > 0) {
-        std::printf(" %s", last[g].round < 0 ? "-" : fmt::format("{} (round {})", DecisionName(last[g].decision.decision),
-                                                                 last[g].round).c_str());
+        std::printf(" %s",
+                    last[g].round < 0
+                        ? "-"
+                        : fmt::format("{} (round {})", DecisionName(last[g].decision.decision), last[g].round).c_str());
       }
       std::printf("\n");
     }

@@ -21,7 +21,7 @@ foreach(file ${VIBROBED_ARCHIVE_HARDENING_TESTS})
   list(APPEND VIBROBED_RELIABILITY_IGNORE "--ignore=${file}")
 endforeach()
 add_test(NAME reliability
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_RELIABILITY_IGNORE}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_RELIABILITY_IGNORE}
                  ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(reliability PROPERTIES
@@ -30,7 +30,7 @@ set_tests_properties(reliability PROPERTIES
   ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
 
 add_test(NAME reliability_archive
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_ARCHIVE_HARDENING_TESTS}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not long" ${VIBROBED_ARCHIVE_HARDENING_TESTS}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/archive)
 set_tests_properties(reliability_archive PROPERTIES
   LABELS "reliability"
@@ -41,7 +41,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/archive)
 # ctest -L long: 20 kill -9 of the whole job (during creation, at random moments,
 # during final aggregation), then one worker rank and rank 0 killed alone.
 add_test(NAME long.chaos
-         COMMAND /usr/bin/python3 -m pytest -q -s -p no:cacheprovider -m long ${CMAKE_CURRENT_SOURCE_DIR}
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider -m long ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(long.chaos PROPERTIES
   LABELS "long"

@@ -11,7 +11,6 @@ import numpy as np
 ROW_CHECKSUM = "cases/row_checksum"
 _FNV_OFFSET = np.uint64(14695981039346656037)
 _FNV_PRIME = np.uint64(1099511628211)
-DONE, FAILED = 2, 3
 
 
 def _fnv1a_rows(state: np.ndarray, data: np.ndarray) -> None:
@@ -37,7 +36,7 @@ def _stored_bytes(col, n: int) -> np.ndarray:
     return np.ascontiguousarray(arr).reshape(n, -1).view(np.uint8).reshape(n, -1)
 
 
-def corrupt_rows(h5, n_cases: int, status: np.ndarray, text) -> list[int]:
+def corrupt_rows(h5, n_cases: int, status: np.ndarray, text, committed_codes: tuple[int, ...]) -> list[int]:
     """Committed (done or failed) cases whose row no longer matches its checksum, and
     uncommitted ones that carry one (their status was damaged). [] for an archive
     without checksums or with a covered column missing (the reader says which)."""
@@ -54,6 +53,6 @@ def corrupt_rows(h5, n_cases: int, status: np.ndarray, text) -> list[int]:
     stored = np.asarray(ds[()], dtype=np.uint64)
     if stored.shape != (n_cases,):
         raise ValueError(f"dataset '{ROW_CHECKSUM}' does not have one row per case")
-    committed = (status == DONE) | (status == FAILED)
+    committed = np.isin(status, committed_codes)
     bad = np.where(committed, state != stored, stored != 0)
     return [int(c) for c in np.nonzero(bad)[0]]

@@ -92,15 +92,16 @@ def load(paths: list[str]) -> tuple[list[Group], list[dict]]:
             cols["periods"] = np.round(cols["steps"] / cols["steps_per_period"])
             cols["step_s"] = cols["wall_s"] / (cols["steps"] + cols["settle_steps"])
             status = a.status
+            reserved, failed, done_code = (a.status_code(n) for n in ("reserved", "failed", "done"))
             gamma, omega, dc = a.case("gamma"), a.case("omega"), a.case("dc")
             for c in range(a.n_cases):
                 key = (float(gamma[c]), float(omega[c]), float(dc[c]), float(s_col[c]))
                 g = groups.setdefault(key, Group(*key))
-                if status[c] != va.RESERVED:
+                if status[c] != reserved:
                     g.n_requested += 1
-                if status[c] == va.FAILED:
+                if status[c] == failed:
                     g.n_failed += 1
-            done = status == va.DONE
+            done = status == done_code
             for key, g in groups.items():
                 mine = done & (gamma == key[0]) & (omega == key[1]) & (dc == key[2]) & (s_col == key[3])
                 for name, v in cols.items():
@@ -110,7 +111,7 @@ def load(paths: list[str]) -> tuple[list[Group], list[dict]]:
             except tomllib.TOMLDecodeError:
                 overrides = {}
             runs.append({"path": path, "campaign": a.campaign_name, "set": overrides, "cases": a.n_cases, "replicas": a.replicas,
-                         "done": int(np.count_nonzero(done)), "failed": int(np.count_nonzero(status == va.FAILED)),
+                         "done": int(np.count_nonzero(done)), "failed": int(np.count_nonzero(status == failed)),
                          "periods": float(np.nanmedian(cols["periods"][done])) if np.any(done) else math.nan,
                          "window": float(np.nanmedian(cols["window_periods"][done])) if np.any(done) else math.nan,
                          "wall_s": float(np.nansum(cols["wall_s"][done]))})
