@@ -10,7 +10,7 @@
 
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/measure/bed_measurer.hpp"
-#include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
-#include "vibrobed/core/single_contact.hpp"
+#include "vibrobed/testing/single_contact.hpp"
 #include "vibrobed/core/step_plan.hpp"
 
 namespace vibrobed {
