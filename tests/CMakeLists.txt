@@ -38,6 +38,17 @@ endif()
 add_test(NAME core_includes_no_mpi_or_hdf5
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)
 
+# The 4- and 8-lane kernel objects, compiled with -mavx2 / -mavx512f, must not
+# define a weak (shared inline) function: the linker could keep that copy for
+# every caller, and a CPU without the instruction set would then crash.
+find_program(VIBROBED_NM NAMES nm gcc-nm)
+if(VIBROBED_NM)
+  add_test(NAME core_lane_objects_self_contained
+           COMMAND ${CMAKE_COMMAND} -DNM=${VIBROBED_NM} "-DOBJECTS=$<TARGET_OBJECTS:vibrobed_core>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_lane_objects.cmake)
+  set_tests_properties(core_lane_objects_self_contained PROPERTIES LABELS "core")
+endif()
+
 # A real single-node Slurm (munge, slurmctld, slurmd) started and stopped by the test itself.
 add_test(NAME slurm_harness COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm_harness.sh)
 set_tests_properties(slurm_harness PROPERTIES LABELS "slurm" TIMEOUT 600 RUN_SERIAL TRUE)

@@ -11,11 +11,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "shown.hpp"
 #include "vibrobed/campaign/build_info.hpp"
 #include "vibrobed/campaign/runner.hpp"
+#include "vibrobed/core/lanes.hpp"
 #include "vibrobed/scene/input_limits.hpp"
 
 namespace {
@@ -208,6 +210,12 @@ int main(int argc, char** argv) {
   const std::string command_line = JoinArgs(argc, argv);
   spdlog::debug("{}", VersionText());
   spdlog::debug("command line: {}", command_line);
+  try {  // a bad VIBROBED_LANES is bad input, found here rather than in the first step
+    spdlog::debug("force kernels: {}", LanePathName(ActiveLanePath()));
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "vibrobed: %s\n", e.what());
+    return campaign::kExitBadInput;
+  }
   if (run_cmd->parsed()) {
     if (*seed_opt) run.seed = std::stoll(seed);  // in range: CheckSeed
     if (*run_out_opt) run.out = run_out;

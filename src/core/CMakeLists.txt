@@ -6,6 +6,7 @@ add_library(vibrobed_core STATIC
   health.cpp
   initial_state.cpp
   integrate.cpp
+  lane_paths.cpp
   neighbour_list.cpp
   rebuild_criterion.cpp
   scene_checks.cpp
@@ -15,6 +16,7 @@ add_library(vibrobed_core STATIC
   world.cpp
   forces/bonds.cpp
   forces/fields.cpp
+  forces/kernels_lanes2.cpp
   forces/pairs.cpp
   forces/walls.cpp
   measure/flow_tracker.cpp
@@ -23,6 +25,24 @@ add_library(vibrobed_core STATIC
   measure/strobe_monitors.cpp
   measure/surface_level.cpp)
 add_library(vibrobed::core ALIAS vibrobed_core)
+# The wider lane paths (include/vibrobed/core/lanes.hpp): the 4- and 8-lane
+# kernels, each in a translation unit of its own compiled for its instruction
+# set; lane_paths.cpp picks one at run time. Everything else stays portable.
+include(CheckCXXCompilerFlag)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  check_cxx_compiler_flag(-mavx2 VIBROBED_CXX_HAS_MAVX2)
+  check_cxx_compiler_flag(-mavx512f VIBROBED_CXX_HAS_MAVX512F)
+  if(VIBROBED_CXX_HAS_MAVX2)
+    target_sources(vibrobed_core PRIVATE forces/kernels_lanes4.cpp)
+    set_source_files_properties(forces/kernels_lanes4.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+    target_compile_definitions(vibrobed_core PRIVATE VIBROBED_HAVE_LANES4)
+  endif()
+  if(VIBROBED_CXX_HAS_MAVX512F)
+    target_sources(vibrobed_core PRIVATE forces/kernels_lanes8.cpp)
+    set_source_files_properties(forces/kernels_lanes8.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+    target_compile_definitions(vibrobed_core PRIVATE VIBROBED_HAVE_LANES8)
+  endif()
+endif()
 target_include_directories(vibrobed_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # The bitwise-determinism claims (same bits for any rank count, lane width and
 # -march) need the arithmetic exactly as written: no fused multiply-add

@@ -1,51 +1,117 @@
-// The lane type of the core's vector kernels and its few helpers.
+// The lane types of the core's vector kernels and their few helpers.
 //
-// Two lanes of doubles (GCC/Clang vector extension; SSE2 on x86-64, so the
-// portable build has them). The force loops evaluate two contacts (or two
-// grains' springs) at once, one per lane: their square roots and divisions
-// share one unit, on which a two-lane operation costs about what a scalar one
-// does. Each lane does exactly the scalar arithmetic in the same order, so the
-// results do not depend on the vector width (with -ffp-contract=off, set on the
-// core target, a -march=native build gives the same bits as the portable one).
+// A lane vector holds W doubles (GCC/Clang vector extension): W = 2 is SSE2 on
+// x86-64, so the portable build has it; W = 4 (AVX2) and W = 8 (AVX-512) are
+// compiled only in the translation units built for those instruction sets
+// (forces/kernels_lanes*.cpp) and chosen at run time (lane_paths.cpp). The
+// force loops evaluate W contacts (or W grains' springs) at once, one per
+// lane. Each lane does exactly the scalar arithmetic in the same order, and
+// the kernels add the results in an order that does not depend on W, so the
+// bits do not depend on the lane width (with -ffp-contract=off, set on the
+// core target, no multiply-add is fused on any path).
 //
-// Private to src/core: kernels include it, the public headers do not.
+// The intrinsics live here and nowhere else. Private to src/core: kernels
+// include it, the public headers do not.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__SSE2__) || defined(__AVX__) || defined(__AVX512F__)
+#include <immintrin.h>
 #endif
 
 namespace vibrobed {
 
-typedef double V2 __attribute__((vector_size(16)));
-typedef long long V2Mask __attribute__((vector_size(16)));
+template <int W>
+struct LaneTypes {
+  typedef double Double __attribute__((vector_size(8 * W)));
+  typedef long long Mask __attribute__((vector_size(8 * W)));
+};
+// W doubles, and the per-lane mask a comparison of two of them gives.
+template <int W>
+using Lanes = typename LaneTypes<W>::Double;
+template <int W>
+using LaneMask = typename LaneTypes<W>::Mask;
+using V2 = Lanes<2>;
+using V2Mask = LaneMask<2>;
 
-inline V2 Sqrt(V2 v) {
-#if defined(__SSE2__)
-  return reinterpret_cast<V2>(_mm_sqrt_pd(reinterpret_cast<__m128d>(v)));
-#else
-  return V2{std::sqrt(v[0]), std::sqrt(v[1])};
-#endif
+// How many doubles a lane vector holds.
+template <class V>
+constexpr int kWidth = static_cast<int>(sizeof(V) / sizeof(double));
+
+// Every lane = s.
+template <class V>
+inline V Splat(double s) {
+  return V{} + s;
 }
-inline V2 Abs(V2 v) { return reinterpret_cast<V2>(reinterpret_cast<V2Mask>(v) & 0x7fffffffffffffffLL); }
-// min(m, v) per lane; a NaN v leaves m.
-inline V2 Min(V2 m, V2 v) {
+
+// Correctly rounded square root per lane (IEEE: the same bits as std::sqrt).
+template <class V>
+inline V Sqrt(V v) {
+  constexpr int w = kWidth<V>;
 #if defined(__SSE2__)
-  return reinterpret_cast<V2>(_mm_min_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
-#else
-  return v < m ? v : m;
+  if constexpr (w == 2) return reinterpret_cast<V>(_mm_sqrt_pd(reinterpret_cast<__m128d>(v)));
 #endif
+#if defined(__AVX__)
+  if constexpr (w == 4) return reinterpret_cast<V>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(v)));
+#endif
+#if defined(__AVX512F__)
+  // The masked form with every lane set: GCC 12's plain _mm512_sqrt_pd trips -Wmaybe-uninitialized.
+  if constexpr (w == 8) return reinterpret_cast<V>(_mm512_maskz_sqrt_pd(0xff, reinterpret_cast<__m512d>(v)));
+#endif
+  V r;
+  for (int k = 0; k < w; ++k) r[k] = std::sqrt(v[k]);
+  return r;
+}
+
+template <class V>
+inline V Abs(V v) {
+  using M = LaneMask<kWidth<V>>;
+  return reinterpret_cast<V>(reinterpret_cast<M>(v) & 0x7fffffffffffffffLL);
+}
+// min(m, v) per lane; a NaN v leaves m.
+template <class V>
+inline V Min(V m, V v) {
+#if defined(__SSE2__)
+  if constexpr (kWidth<V> == 2) {
+    return reinterpret_cast<V>(_mm_min_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
+  }
+#endif
+  return v < m ? v : m;
 }
 // max(m, v) per lane with std::max's rule: a NaN v leaves m.
-inline V2 Max(V2 m, V2 v) {
+template <class V>
+inline V Max(V m, V v) {
 #if defined(__SSE2__)
-  return reinterpret_cast<V2>(_mm_max_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
-#else
-  return m < v ? v : m;
+  if constexpr (kWidth<V> == 2) {
+    return reinterpret_cast<V>(_mm_max_pd(reinterpret_cast<__m128d>(v), reinterpret_cast<__m128d>(m)));
+  }
 #endif
+  return m < v ? v : m;
+}
+// The largest lane (std::max's rule, lane by lane from lane 0).
+template <class V>
+inline double MaxLane(V v) {
+  double m = v[0];
+  for (int k = 1; k < kWidth<V>; ++k) m = std::max(m, v[k]);
+  return m;
+}
+// Whether any lane of a mask is set.
+template <class M>
+inline bool AnyLane(M m) {
+  long long any = 0;
+  for (std::size_t k = 0; k < sizeof(M) / sizeof(long long); ++k) any |= m[k];
+  return any != 0;
+}
+
+// p[index[k]] in lane k.
+template <class V, class I>
+inline V Gather(const double* p, const I* index) {
+  V v;
+  for (int k = 0; k < kWidth<V>; ++k) v[k] = p[index[k]];
+  return v;
 }
 
 // Unaligned two-lane load and store.

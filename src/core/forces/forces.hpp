@@ -32,12 +32,24 @@ constexpr double kMinDistance2 = 1e-24;
 
 // Internal springs of every five-disc grain (the fixed pattern of
 // World::BuildBonds): four centre-ring springs of rest `arm`, four adjacent
-// ring-ring springs of rest sqrt(2) arm. Stores fx, fz; raises max_spring_strain.
+// ring-ring springs of rest sqrt(2) arm, on the active lane path. Stores fx,
+// fz; raises max_spring_strain.
 template <bool kEnergy>
 void BondForces(ParticleArrays& p, int grain_count, double arm, const SpringDashpot& law, ForceSums& sums,
                 double& max_spring_strain);
 
-// Grain-grain contacts of one pair class of `pairs` (one rest length).
+// The listed pairs of one pair class (one rest length), as the pair kernels
+// take them; `contact` is scratch for `count` indices (the pairs in contact).
+struct PairBatch {
+  const std::int32_t* i;
+  const std::int32_t* j;
+  std::size_t count;
+  double rest;
+  std::int32_t* contact;
+};
+
+// Grain-grain contacts of one pair class of `pairs` (one rest length), on the
+// active lane path (include/vibrobed/core/lanes.hpp).
 // `contact` is scratch for the pairs in contact; `max_overlap` the class's monitor.
 template <bool kEnergy, bool kMonitor>
 void PairForces(ParticleArrays& p, const PairList& pairs, int pair_class, double rest, const SpringDashpot& law,

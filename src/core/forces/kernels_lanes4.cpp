@@ -1,0 +1,13 @@
+// The 4-lane force kernels, compiled for AVX2 (-mavx2, set in src/core/CMakeLists.txt).
+// Only the kernel templates are expanded here; everything they call is
+// inlined (the test core_lane_objects_self_contained checks that this object
+// defines no shared inline function another object could take instead).
+#include "bond_kernel.hpp"
+#include "lane_kernels.hpp"
+#include "pair_kernel.hpp"
+
+namespace vibrobed {
+
+const LaneKernels kLanes4Kernels = VIBROBED_LANE_KERNELS(4);
+
+}  // namespace vibrobed
