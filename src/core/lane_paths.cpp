@@ -56,7 +56,7 @@ std::string AvailableText() {
 
 LanePath DefaultPath() {
   const char* env = std::getenv("VIBROBED_LANES");
-  if (env == nullptr || *env == '\0') return AvailableLanePaths().back();
+  if (env == nullptr || *env == '\0') return PreferredLanePath();
   const std::string value = env;
   for (LanePath path : {LanePath::kLanes2, LanePath::kLanes4, LanePath::kLanes8}) {
     if (value != std::to_string(static_cast<int>(path))) continue;
@@ -81,6 +81,14 @@ std::vector<LanePath> AvailableLanePaths() {
     if (CpuRuns(path)) paths.push_back(path);
   }
   return paths;
+}
+
+LanePath PreferredLanePath() {
+  // Measured (docs/PERFORMANCE.md, tests/bench/lane_bench): on this Zen 5 the
+  // four-lane path is the fastest for the paper's case and the eight-lane one
+  // a little slower than four for both scenes, because the gathers and the
+  // in-order scatter, not the arithmetic, dominate at eight.
+  return CpuRuns(LanePath::kLanes4) ? LanePath::kLanes4 : LanePath::kLanes2;
 }
 
 LanePath ActiveLanePath() {

@@ -14,3 +14,16 @@ target_compile_options(step_profile PRIVATE -O2)
 add_executable(accuracy accuracy.cpp)
 target_link_libraries(accuracy PRIVATE vibrobed_core)
 target_compile_options(accuracy PRIVATE -O2)
+
+# The lane paths side by side, same state, medians of ratios (docs/PERFORMANCE.md).
+add_executable(lane_bench lane_bench.cpp)
+target_link_libraries(lane_bench PRIVATE vibrobed_core)
+target_compile_options(lane_bench PRIVATE -O2)
+
+# The machine's ceilings for the roofline estimate (bandwidth, sqrt + div, flops).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mavx512f VIBROBED_BENCH_HAS_MAVX512F)
+if(VIBROBED_BENCH_HAS_MAVX512F)
+  add_executable(machine_ceiling machine_ceiling.cpp)
+  target_compile_options(machine_ceiling PRIVATE -O3 -mavx512f -ffp-contract=off)
+endif()

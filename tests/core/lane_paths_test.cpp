@@ -28,14 +28,18 @@ struct LanePathGuard {
   ~LanePathGuard() { SetLanePath(saved); }
 };
 
-TEST(LanePaths, TwoLanesAlwaysAvailableAndWidestIsTheDefault) {
+TEST(LanePaths, TwoLanesAlwaysAvailableAndPreferredIsTheDefault) {
   const std::vector<LanePath> paths = AvailableLanePaths();
   ASSERT_FALSE(paths.empty());
   EXPECT_EQ(paths.front(), LanePath::kLanes2);
   std::printf("available:");
   for (LanePath p : paths) std::printf(" %s", LanePathName(p).c_str());
   std::printf("\n");
-  if (std::getenv("VIBROBED_LANES") == nullptr) EXPECT_EQ(ActiveLanePath(), paths.back());
+  const bool avx2 = std::find(paths.begin(), paths.end(), LanePath::kLanes4) != paths.end();
+  EXPECT_EQ(PreferredLanePath(), avx2 ? LanePath::kLanes4 : LanePath::kLanes2);
+  if (std::getenv("VIBROBED_LANES") == nullptr) {
+    EXPECT_EQ(ActiveLanePath(), PreferredLanePath());
+  }
 }
 
 TEST(LanePaths, UnavailablePathIsRefused) {
