@@ -36,6 +36,14 @@ def test_verbose_and_quiet(tmp_path):
     assert vibrobed("-v", "-q", "status", "x.h5", cwd=tmp_path).code == EXIT_BAD_INPUT
 
 
+def test_bad_lane_path_is_bad_input(tmp_path):
+    # VIBROBED_LANES forces a lane path of the force kernels (include/vibrobed/core/lanes.hpp).
+    r = vibrobed("run", SCENE, cwd=tmp_path, env={"VIBROBED_LANES": "3"})
+    assert r.code == EXIT_BAD_INPUT, r
+    assert "VIBROBED_LANES=3: expected 2, 4 or 8" in r.err and len(r.err.strip().splitlines()) == 1, r
+    assert not list(tmp_path.iterdir()), "nothing written"
+
+
 def test_dry_run_prints_the_plan_and_creates_nothing(tmp_path):
     campaign = write_campaign(tmp_path, name="plan")
     before = sorted(p.name for p in tmp_path.iterdir())
