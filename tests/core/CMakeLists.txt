@@ -8,6 +8,7 @@ add_executable(core_tests
   free_grain_test.cpp
   golden_hash_test.cpp
   integrator_test.cpp
+  lane_paths_test.cpp
   measure_test.cpp
   neighbour_disc_test.cpp
   neighbour_test.cpp
