@@ -222,7 +222,7 @@ int Main(int argc, char** argv) {
   spdlog::debug("{}", VersionText());
   spdlog::debug("command line: {}", command_line);
   try {  // a bad VIBROBED_LANES is bad input, found here rather than in the first step
-    spdlog::debug("force kernels: {}", LanePathName(ActiveLanePath()));
+    spdlog::debug("force kernels: {}", vibrobed::LanePathName(vibrobed::ActiveLanePath()));
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "vibrobed: %s\n", e.what());
     return campaign::kExitBadInput;

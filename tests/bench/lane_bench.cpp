@@ -16,7 +16,7 @@
 #include "bench_clock.hpp"
 #include "vibrobed/core/initial_state.hpp"
 #include "vibrobed/core/lanes.hpp"
-#include "vibrobed/core/scene_builders.hpp"
+#include "vibrobed/testing/scene_builders.hpp"
 #include "vibrobed/core/scene_checks.hpp"
 #include "vibrobed/core/state_hash.hpp"
 #include "vibrobed/core/world.hpp"
