@@ -252,40 +252,38 @@ def draw(summary: dict, figures: Path) -> list[str]:
         es = np.nan_to_num(np.asarray(es, dtype=float), nan=0.0)  # no error bar where there is no sem
         ax.errorbar([p[x] for p in sel], ys, yerr=es, capsize=3, marker="o", ms=4, **kw)
 
-    fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
-    for ax, gamma in zip(axes[0], gammas):
+    def per_gamma(name: str, ylabel: str, draw_panel) -> None:
+        fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
+        for ax, gamma in zip(axes[0], gammas):
+            draw_panel(ax, [p for p in pts if p["gamma"] == gamma])
+            ax.set_title(f"Γ = {gamma:g}")
+        axes[0][0].set_ylabel(ylabel)
+        axes[0][-1].legend(fontsize=7)
+        fig.tight_layout()
+        names.append(name)
+        fig.savefig(figures / name, dpi=110, metadata={"Software": None})
+        plt.close(fig)
+
+    def delta_z_panel(ax, mine):
         for k, omega in enumerate(omegas):
-            color = f"C{k}"
-            sel = [p for p in pts if p["gamma"] == gamma and p["omega"] == omega]
-            errorbars(ax, [p for p in sel if p["tube"]], "dc", "delta_z", color=color, label=f"ω = {omega:g}")
-            errorbars(ax, [p for p in sel if not p["tube"]], "dc", "delta_z", color=color, ls="--", alpha=0.6,
+            sel = [p for p in mine if p["omega"] == omega]
+            errorbars(ax, [p for p in sel if p["tube"]], "dc", "delta_z", color=f"C{k}", label=f"ω = {omega:g}")
+            errorbars(ax, [p for p in sel if not p["tube"]], "dc", "delta_z", color=f"C{k}", ls="--", alpha=0.6,
                       label=f"ω = {omega:g}, no tube")
         ax.axhline(0, color="0.6", lw=0.8)
-        ax.set_title(f"Γ = {gamma:g}")
         ax.set_xlabel("D_c (distance of the tube columns)")
-    axes[0][0].set_ylabel("Δz (inside − outside), ± sem")
-    axes[0][-1].legend(fontsize=7)
-    fig.tight_layout()
-    names.append("paper_delta_z.png")
-    fig.savefig(figures / names[-1], dpi=110, metadata={"Software": None})
-    plt.close(fig)
 
-    fig, axes = plt.subplots(1, len(gammas), figsize=(4 * len(gammas), 3.6), sharey=True, squeeze=False)
-    for ax, gamma in zip(axes[0], gammas):
+    def flow_panel(ax, mine):
         for k, dc in enumerate(dcs):
-            sel = [p for p in pts if p["gamma"] == gamma and p["dc"] == dc and p["tube"]]
-            errorbars(ax, sel, "omega", "I", color=f"C{k}", label=f"D_c = {dc:g}")
-        sel = [p for p in pts if p["gamma"] == gamma and p["dc"] == dcs[-1] and not p["tube"]]
-        errorbars(ax, sel, "omega", "I", color="0.4", ls="--", label="no tube")
-        ax.set_title(f"Γ = {gamma:g}")
+            errorbars(ax, [p for p in mine if p["dc"] == dc and p["tube"]], "omega", "I", color=f"C{k}",
+                      label=f"D_c = {dc:g}")
+        errorbars(ax, [p for p in mine if p["dc"] == dcs[-1] and not p["tube"]], "omega", "I", color="0.4",
+                  ls="--", label="no tube")
         ax.set_xlabel("ω")
         ax.set_yscale("log")
-    axes[0][0].set_ylabel("convection I, ± sem")
-    axes[0][-1].legend(fontsize=7)
-    fig.tight_layout()
-    names.append("paper_flow.png")
-    fig.savefig(figures / names[-1], dpi=110, metadata={"Software": None})
-    plt.close(fig)
+
+    per_gamma("paper_delta_z.png", "Δz (inside − outside), ± sem", delta_z_panel)
+    per_gamma("paper_flow.png", "convection I, ± sem", flow_panel)
     return names
 
 
