@@ -150,9 +150,36 @@ TEST(BedMeasures, ColumnForceIsTheSumOfContactForcesOnItsDiscs) {
   const BedMeasures m = measurer.Finish();
   const double on_columns_z = -(fz_with - fz_without);
   ASSERT_GT(std::abs(on_columns_z), 1.0) << "the bed must lean on the tube";
-  EXPECT_NEAR(m.tube[kForceZInner].mean + m.tube[kForceZOuter].mean, on_columns_z, 1e-9 * std::abs(fz_with));
+  EXPECT_NEAR(m.tube[kForceZInner].mean + m.tube[kForceZOuter].mean + m.tube[kForceZEnd].mean, on_columns_z,
+              1e-9 * std::abs(fz_with));
   EXPECT_GE(m.tube[kForceNInner].mean, 0.0);
   EXPECT_GT(m.tube[kForceNOuter].mean, 0.0);
+}
+
+// A smooth (flat) column can carry a vertical force only at its lower end: on
+// its straight faces the contact normal is horizontal, so the face forces'
+// vertical parts are exactly zero and all the vertical load is the end's.
+TEST(BedMeasures, FlatColumnFacesCarryNoVerticalForceTheEndDoes) {
+  SceneDef scene = scenes::Maeno1995(5.0, 3.0, 18.0);
+  scene.grains.count = 120;
+  scene.drive.enabled = false;
+  scene.tube.hs = 15.0;
+  scene.tube.walls = WallKind::kFlat;
+  scene.init.drag_time = 20.0;
+  scene.init.free_settle_time = 5.0;
+  scene.measure.tube_force = true;
+  scene.measure.phases = 1;
+  World world(scene);
+  ASSERT_TRUE(PrepareInitialState(world, 5));
+  world.Refresh();
+  BedMeasurer measurer(scene, world.plan().steps_per_period);
+  measurer.AddTubeForce(world, 0);
+  measurer.EndPeriod();
+  const BedMeasures m = measurer.Finish();
+  EXPECT_EQ(m.tube[kForceZInner].mean, 0.0);
+  EXPECT_EQ(m.tube[kForceZOuter].mean, 0.0);
+  EXPECT_GT(m.tube[kForceNOuter].mean, 0.0) << "the bed presses on the columns";
+  EXPECT_GT(std::abs(m.tube[kForceZEnd].mean), 1.0) << "grains under the columns' ends push on them";
 }
 
 TEST(BedMeasures, FluxOfALatticeMovingUpThroughTheMouth) {

@@ -18,7 +18,8 @@ QUANTITIES = {
     "stress_xz": "force/length",
     "stress_zz": "force/length",
 }
-TUBE_FORCES = ("tube_force_z_inner", "tube_force_z_outer", "tube_force_n_inner", "tube_force_n_outer")
+TUBE_FORCES = ("tube_force_z_inner", "tube_force_z_outer", "tube_force_n_inner", "tube_force_n_outer",
+               "tube_force_z_end")
 MAX_PHASES = 16
 SINCE = 3
 

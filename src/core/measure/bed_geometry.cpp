@@ -68,7 +68,8 @@ void GatherContacts(const World& world, const GrainState& grains, ContactSet& ou
   out.Clear();
   const ParticleArrays& p = world.particles();
   const SceneDef& scene = world.scene();
-  const SpringDashpot law{scene.contact.k, scene.contact.gamma, scene.contact.clip_tensile};
+  // The World's own law: contact.stiffness_scale resolved in the StepPlan.
+  const SpringDashpot law{world.plan().contact_k, world.plan().contact_gamma, scene.contact.clip_tensile};
   auto add = [&](int i, double bx, double bz, double f, double nx, double nz) {
     const std::size_t g = static_cast<std::size_t>(p.grain[static_cast<std::size_t>(i)]);
     out.ax.push_back(grains.x[g]);

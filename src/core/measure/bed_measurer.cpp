@@ -141,8 +141,11 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
   const ParticleArrays& p = world.particles();
   const WallDiscs& walls = world.walls();
   const SceneDef& scene = world.scene();
-  const SpringDashpot law{scene.contact.k, scene.contact.gamma, scene.contact.clip_tensile};
+  // The World's own law: contact.stiffness_scale resolved in the StepPlan.
+  const SpringDashpot law{world.plan().contact_k, world.plan().contact_gamma, scene.contact.clip_tensile};
   const double rt = TubeDiscRadius(scene);
+  // Below the lowest disc centre of the columns a contact loads the column's end (bed_measures.hpp).
+  const double lowest = scene.tube.hs + world.BodyOffset(kTubeBody);
   const double centre = scene.vessel.width / 2;
   const std::size_t P = static_cast<std::size_t>(phases_), k = static_cast<std::size_t>(bin);
   for (const PairList* list : {&world.neighbours().wall(), &world.neighbours().second_wall()}) {
@@ -157,6 +160,10 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
       const double vn = -p.vsx[i] * nx - p.vsz[i] * nz;
       const double f = law.Evaluate(d - rest, vn);  // on the sub-particle, along n (towards the disc)
       // The face: the side of the column the sub-particle is on; inner faces look at the tube's axis.
+      if (p.z[i] < lowest) {
+        force_now_[kForceZEnd * P + k] += -f * nz;
+        continue;
+      }
       const double side = p.x[i] >= walls.x[w] ? 1.0 : -1.0;
       const bool inner = (walls.x[w] < centre) == (side > 0.0);
       force_now_[(inner ? kForceZInner : kForceZOuter) * P + k] += -f * nz;
@@ -171,6 +178,10 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
         if (!FlatColumnContact(columns, c, p.x[i], p.z[i], p.radius[i], contact)) continue;
         const double vn = -p.vsx[i] * contact.nx - p.vsz[i] * contact.nz;
         const double f = law.Evaluate(contact.stretch, vn);
+        if (p.z[i] < columns.z0) {
+          force_now_[kForceZEnd * P + k] += -f * contact.nz;
+          continue;
+        }
         const double side = p.x[i] >= columns.x[c] ? 1.0 : -1.0;
         const bool inner = (columns.x[c] < centre) == (side > 0.0);
         force_now_[(inner ? kForceZInner : kForceZOuter) * P + k] += -f * contact.nz;

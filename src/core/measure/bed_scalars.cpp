@@ -19,7 +19,8 @@ constexpr std::array<std::string_view, kTubeForceCount> kForceWhat = {
     "vertical force of the grains on the columns' inner faces (friction and drag; + up), both columns",
     "vertical force of the grains on the columns' outer faces (+ up), both columns",
     "horizontal force of the grains pressing on the columns' inner faces, both columns",
-    "horizontal force of the grains pressing on the columns' outer faces, both columns"};
+    "horizontal force of the grains pressing on the columns' outer faces, both columns",
+    "vertical force of the grains below the columns' lowest points on their lower ends (+ up), both columns"};
 
 std::vector<BedScalar> Build() {
   std::vector<BedScalar> out;

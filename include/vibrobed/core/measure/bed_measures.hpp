@@ -46,10 +46,21 @@ inline constexpr std::array<std::string_view, kQuantityCount> kQuantityNames = {
 
 // Tube forces: on both columns together, of the grains touching their inner
 // faces (the tube's side) and their outer faces. z: vertical (friction and
-// drag; positive up); n: horizontal, positive pressing into the column.
-enum TubeForce : int { kForceZInner = 0, kForceZOuter = 1, kForceNInner = 2, kForceNOuter = 3, kTubeForceCount = 4 };
+// drag; positive up); n: horizontal, positive pressing into the column. A
+// sub-particle whose centre is below the column's lowest point (the lowest
+// disc's centre, or the flat column's lower end) pushes on the column's end,
+// not on a face: its vertical force is the end load, kept apart so that the
+// face forces are the friction and drag the conjecture is about.
+enum TubeForce : int {
+  kForceZInner = 0,
+  kForceZOuter = 1,
+  kForceNInner = 2,
+  kForceNOuter = 3,
+  kForceZEnd = 4,
+  kTubeForceCount = 5
+};
 inline constexpr std::array<std::string_view, kTubeForceCount> kTubeForceNames = {
-    "tube_force_z_inner", "tube_force_z_outer", "tube_force_n_inner", "tube_force_n_outer"};
+    "tube_force_z_inner", "tube_force_z_outer", "tube_force_n_inner", "tube_force_n_outer", "tube_force_z_end"};
 
 // A quantity sampled per phase in every window period: the per-phase means
 // with their sems over the periods, and the mean over phases with its
