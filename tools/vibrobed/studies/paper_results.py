@@ -457,8 +457,12 @@ def render(summary: dict, figure_names: list[str]) -> str:
         L += ["", "## Failed replicas", ""]
         L += [f"- {f['grid']}, replica {f['replica']}: {f['reason']}" for f in summary["failures"]]
     L += ["", "## What this does not settle", "",
-          "- I counts net crossings of cell faces and is biased upwards by diffusive back-and-forth crossings; "
-          "it is not corrected for that noise floor here.",
+          "- I counts net crossings of cell faces and is biased upwards by diffusive back-and-forth crossings. "
+          "This archive predates the noise-floor columns (schema 3, docs/STATISTICS.md §6), so I is not "
+          "corrected here. The reduced stiffness study (docs/ROBUSTNESS.md, 2 replicas) finds I at the paper's "
+          "stiffness within its estimated floor at ω 3 and below it at ω 5, where the floor estimate is biased "
+          "high: whether the fall of I with ω is convection or noise is open until the campaign is rerun with "
+          "the noise floor and that estimate is settled.",
           "- The model's springs are soft (docs/MODEL.md); whether these trends survive stiffer grains is a "
           "separate study.",
           "- The campaign is deterministic: rerunning it with the same code gives these numbers bit for bit; "
