@@ -75,9 +75,9 @@ import sys
 import h5py
 import numpy as np
 
-# /cases columns that legitimately differ between two runs of the same case.
-TIMING = {"wall_s", "timed_wall_s", "start_time", "end_time", "sub_particle_steps_per_s", "profile_s",
-          "worker_rank", "host"}
+# /cases columns that legitimately differ between two runs of the same case:
+# the shared test library's list (tests/common, on PYTHONPATH via h5()).
+from vibrobed_testlib import TIMING_COLUMNS as TIMING
 
 
 def rows(f, name, ids):
@@ -133,7 +133,7 @@ def main():
 
 main()
 EOF
-h5() { "$PY" "$WORK/h5tool.py" "$@"; }
+h5() { PYTHONPATH="$ROOT/tests/common${PYTHONPATH:+:$PYTHONPATH}" "$PY" "$WORK/h5tool.py" "$@"; }
 
 # ------------------------------------------------------------ preconditions ---
 echo "== preconditions"
