@@ -39,7 +39,6 @@ if(MODE STREQUAL "tree")
       ${CMAKE_INSTALL_DATADIR}/doc/vibrobed/MODEL.md
       ${CMAKE_INSTALL_DATADIR}/doc/vibrobed/SCENES.md
       ${CMAKE_INSTALL_INCLUDEDIR}/vibrobed/core/world.hpp
-      ${CMAKE_INSTALL_INCLUDEDIR}/vibrobed/testing/scene_builders.hpp
       ${CMAKE_INSTALL_LIBDIR}/libvibrobed_core.a
       ${CMAKE_INSTALL_LIBDIR}/cmake/vibrobed/vibrobedConfig.cmake
       ${CMAKE_INSTALL_LIBDIR}/cmake/vibrobed/vibrobedConfigVersion.cmake
