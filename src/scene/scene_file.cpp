@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <map>
+#include <memory>
 #include <utility>
 
 #include "cross_checks.hpp"
@@ -18,6 +19,10 @@ struct SceneDocument::Impl {
   std::string text;
   toml::table root;
   std::map<std::string, std::string, std::less<>> origins;  // overridden "section.key" -> origin
+  // The line of every "section.key" of the parsed file. toml++ does not copy
+  // a node's source position with the node, and each case of a campaign works
+  // on a copy of the base scene parsed once: its errors find the line here.
+  std::shared_ptr<const std::map<std::string, int, std::less<>>> lines;
 
   // Throw for `key`: at the line of `at` (or of the key's value in the file),
   // or with line 0 and where the value came from when it is an override or a default.
@@ -26,7 +31,19 @@ struct SceneDocument::Impl {
       throw InputError(source_name, 0, key, fmt::format("{} (from {})", reason, it->second));
     }
     if (at == nullptr) at = root.at_path(key).node();
-    const int line = at != nullptr ? detail::LineOf(*at) : 0;
+    int line = at != nullptr ? detail::LineOf(*at) : 0;
+    if (line <= 0 && lines != nullptr) {
+      std::string where = key;  // an element of an array: its own line, "key[i]"
+      if (const toml::array* list = root.at_path(key).as_array(); list != nullptr && at != nullptr) {
+        for (std::size_t i = 0; i < list->size(); ++i) {
+          if (list->get(i) == at) where = fmt::format("{}[{}]", key, i);
+        }
+      }
+      if (auto it = lines->find(where); it != lines->end()) line = it->second;
+      if (line <= 0) {
+        if (auto it = lines->find(key); it != lines->end()) line = it->second;
+      }
+    }
     if (line > 0) throw InputError(source_name, line, key, reason);
     throw InputError(source_name, 0, key, fmt::format("{} (default value)", reason));
   }
@@ -61,6 +78,21 @@ struct SceneDocument::Impl {
   }
 };
 
+namespace {
+
+void CollectLines(const toml::table& table, const std::string& prefix, std::map<std::string, int, std::less<>>& out) {
+  for (const auto& [key, node] : table) {
+    const std::string dotted = prefix.empty() ? std::string(key.str()) : fmt::format("{}.{}", prefix, key.str());
+    out.emplace(dotted, detail::LineOf(node));
+    if (const toml::table* sub = node.as_table()) CollectLines(*sub, dotted, out);
+    if (const toml::array* list = node.as_array()) {
+      for (std::size_t i = 0; i < list->size(); ++i) out.emplace(fmt::format("{}[{}]", dotted, i), detail::LineOf(*list->get(i)));
+    }
+  }
+}
+
+}  // namespace
+
 SceneValue::SceneValue() = default;
 SceneValue::SceneValue(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
 const std::string& SceneValue::text() const {
@@ -89,6 +121,9 @@ SceneDocument SceneDocument::FromText(std::string_view text, std::string_view so
   impl->source_name = std::string(source_name);
   impl->text = std::string(text);
   impl->root = detail::ParseToml(impl->text, impl->source_name);
+  auto lines = std::make_shared<std::map<std::string, int, std::less<>>>();
+  CollectLines(impl->root, "", *lines);
+  impl->lines = std::move(lines);
   return SceneDocument(std::move(impl));
 }
 
