@@ -39,12 +39,18 @@ def _stored_bytes(col, n: int) -> np.ndarray:
 def corrupt_rows(h5, n_cases: int, status: np.ndarray, text, committed_codes: tuple[int, ...]) -> list[int]:
     """Committed (done or failed) cases whose row no longer matches its checksum, and
     uncommitted ones that carry one (their status was damaged). [] for an archive
-    without checksums or with a covered column missing (the reader says which)."""
-    if ROW_CHECKSUM not in h5:
+    without checksums or with a covered column missing or not a dataset (the reader
+    says which)."""
+    import h5py
+
+    def is_dataset(name: str) -> bool:  # a group in a dataset's place is damage, not data
+        return name in h5 and isinstance(h5.get(name), h5py.Dataset)
+
+    if not is_dataset(ROW_CHECKSUM):
         return []
     ds = h5[ROW_CHECKSUM]
     columns = [c for c in text(ds.attrs["columns"]).split("\n") if c] if "columns" in ds.attrs else []
-    if any(name not in h5 for name in columns):
+    if not all(is_dataset(name) for name in columns):
         return []
     state = np.full(n_cases, _FNV_OFFSET, dtype=np.uint64)
     _fnv1a_rows(state, np.arange(n_cases, dtype="<i8").view(np.uint8).reshape(n_cases, 8))
