@@ -85,7 +85,7 @@ std::vector<std::uint64_t> Archive::RowChecksums(std::int64_t first, std::int64_
     if (rank < 1 || rank > 3) throw ArchiveError(std::string("dataset '") + c.name + "' has an unexpected rank");
     std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
     H5Sget_simple_extent_dims(file_space.get(), dims.data(), nullptr);
-    if (static_cast<hsize_t>(first + count) > dims[0]) throw ArchiveError(std::string("row out of range in ") + c.name);
+    if (static_cast<hsize_t>(first) + static_cast<hsize_t>(count) > dims[0]) throw ArchiveError(std::string("row out of range in ") + c.name);
     hsize_t per_row = 1;
     for (std::size_t k = 1; k < dims.size(); ++k) per_row *= dims[k];
     if (per_row == 0) continue;

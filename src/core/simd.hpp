@@ -50,19 +50,19 @@ inline V Splat(double s) {
 // Correctly rounded square root per lane (IEEE: the same bits as std::sqrt).
 template <class V>
 inline V Sqrt(V v) {
-  constexpr int w = kWidth<V>;
+  constexpr int kLanes = kWidth<V>;
 #if defined(__SSE2__)
-  if constexpr (w == 2) return reinterpret_cast<V>(_mm_sqrt_pd(reinterpret_cast<__m128d>(v)));
+  if constexpr (kLanes == 2) return reinterpret_cast<V>(_mm_sqrt_pd(reinterpret_cast<__m128d>(v)));
 #endif
 #if defined(__AVX__)
-  if constexpr (w == 4) return reinterpret_cast<V>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(v)));
+  if constexpr (kLanes == 4) return reinterpret_cast<V>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(v)));
 #endif
 #if defined(__AVX512F__)
   // The masked form with every lane set: GCC 12's plain _mm512_sqrt_pd trips -Wmaybe-uninitialized.
-  if constexpr (w == 8) return reinterpret_cast<V>(_mm512_maskz_sqrt_pd(0xff, reinterpret_cast<__m512d>(v)));
+  if constexpr (kLanes == 8) return reinterpret_cast<V>(_mm512_maskz_sqrt_pd(0xff, reinterpret_cast<__m512d>(v)));
 #endif
   V r;
-  for (int k = 0; k < w; ++k) r[k] = std::sqrt(v[k]);
+  for (int k = 0; k < kLanes; ++k) r[k] = std::sqrt(v[k]);
   return r;
 }
 

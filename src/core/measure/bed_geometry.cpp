@@ -45,7 +45,7 @@ void GatherGrains(const World& world, GrainState& out) {
   for (int g = 0; g < n; ++g) {
     double x = 0, z = 0, vx = 0, vz = 0;
     for (int s = 0; s < per; ++s) {
-      const std::size_t i = static_cast<std::size_t>(g * per + s);
+      const std::size_t i = static_cast<std::size_t>(g) * static_cast<std::size_t>(per) + static_cast<std::size_t>(s);
       x += p.x[i];
       z += p.z[i];
       vx += p.vx[i];

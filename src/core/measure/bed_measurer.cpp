@@ -69,29 +69,29 @@ BedMeasurer::BedMeasurer(const SceneDef& scene, long steps_per_period)
       mouth_flux_(scene.measure.mouth_flux) {
   if (!scene.tube.enabled) throw std::invalid_argument("the bed measurements need a tube");
   ++g_instances;
-  const std::size_t P = static_cast<std::size_t>(phases_);
+  const std::size_t n_phases = static_cast<std::size_t>(phases_);
   x_left_ = scene.vessel.width / 2 - scene.tube.dc / 2;
   x_right_ = scene.vessel.width / 2 + scene.tube.dc / 2;
   mouth_z_ = scene.tube.hs;
   if (fields_) {
-    const std::size_t region_values = static_cast<std::size_t>(kRegionCount) * kQuantityCount * P;
+    const std::size_t region_values = static_cast<std::size_t>(kRegionCount) * kQuantityCount * n_phases;
     region_now_.assign(region_values, kNaN);
     region_series_.resize(region_values);
     cell_ = scene.measure.field_cell;
     nx_ = static_cast<int>(std::ceil(scene.vessel.width / cell_));
     nz_ = static_cast<int>(std::ceil((scene.tube.hs + scene.tube.hc) / cell_));
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(nz_);
-    cell_now_.assign(kQuantityCount * P * cells, kNaN);
+    cell_now_.assign(kQuantityCount * n_phases * cells, kNaN);
     cell_series_.resize(kQuantityCount * cells);
   }
   if (tube_force_) {
-    force_now_.assign(kTubeForceCount * P, 0.0);
-    bin_steps_.assign(P, 0);
-    force_series_.resize(kTubeForceCount * P);
+    force_now_.assign(kTubeForceCount * n_phases, 0.0);
+    bin_steps_.assign(n_phases, 0);
+    force_series_.resize(kTubeForceCount * n_phases);
   }
   if (mouth_flux_) {
-    flux_now_.assign(P, 0.0);
-    flux_series_.resize(P);
+    flux_now_.assign(n_phases, 0.0);
+    flux_series_.resize(n_phases);
   }
 }
 
@@ -113,7 +113,7 @@ void BedMeasurer::Begin(const World& world) {
   const ParticleArrays& p = world.particles();
   const int per = world.per_grain();
   prev_z_.resize(static_cast<std::size_t>(world.grain_count()));
-  for (int g = 0; g < world.grain_count(); ++g) prev_z_[static_cast<std::size_t>(g)] = p.z[static_cast<std::size_t>(g * per)];
+  for (int g = 0; g < world.grain_count(); ++g) prev_z_[static_cast<std::size_t>(g)] = p.z[static_cast<std::size_t>(g) * static_cast<std::size_t>(per)];
 }
 
 void BedMeasurer::AfterStep(const World& world, long step_in_period) {
@@ -125,8 +125,8 @@ void BedMeasurer::AfterStep(const World& world, long step_in_period) {
     scratch_x_.resize(static_cast<std::size_t>(n));
     scratch_z_.resize(static_cast<std::size_t>(n));
     for (int g = 0; g < n; ++g) {
-      scratch_x_[static_cast<std::size_t>(g)] = p.x[static_cast<std::size_t>(g * per)];
-      scratch_z_[static_cast<std::size_t>(g)] = p.z[static_cast<std::size_t>(g * per)];
+      scratch_x_[static_cast<std::size_t>(g)] = p.x[static_cast<std::size_t>(g) * static_cast<std::size_t>(per)];
+      scratch_z_[static_cast<std::size_t>(g)] = p.z[static_cast<std::size_t>(g) * static_cast<std::size_t>(per)];
     }
     TrackFlux(scratch_x_, scratch_z_, bin);
   }
@@ -147,7 +147,7 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
   // Below the lowest disc centre of the columns a contact loads the column's end (bed_measures.hpp).
   const double lowest = scene.tube.hs + world.BodyOffset(kTubeBody);
   const double centre = scene.vessel.width / 2;
-  const std::size_t P = static_cast<std::size_t>(phases_), k = static_cast<std::size_t>(bin);
+  const std::size_t n_phases = static_cast<std::size_t>(phases_), k = static_cast<std::size_t>(bin);
   for (const PairList* list : {&world.neighbours().wall(), &world.neighbours().second_wall()}) {
     for (std::size_t q = 0; q < list->size(); ++q) {
       const std::size_t w = static_cast<std::size_t>(list->j[q]);
@@ -161,13 +161,13 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
       const double f = law.Evaluate(d - rest, vn);  // on the sub-particle, along n (towards the disc)
       // The face: the side of the column the sub-particle is on; inner faces look at the tube's axis.
       if (p.z[i] < lowest) {
-        force_now_[kForceZEnd * P + k] += -f * nz;
+        force_now_[kForceZEnd * n_phases + k] += -f * nz;
         continue;
       }
       const double side = p.x[i] >= walls.x[w] ? 1.0 : -1.0;
       const bool inner = (walls.x[w] < centre) == (side > 0.0);
-      force_now_[(inner ? kForceZInner : kForceZOuter) * P + k] += -f * nz;
-      force_now_[(inner ? kForceNInner : kForceNOuter) * P + k] += f * nx * side;
+      force_now_[(inner ? kForceZInner : kForceZOuter) * n_phases + k] += -f * nz;
+      force_now_[(inner ? kForceNInner : kForceNOuter) * n_phases + k] += f * nx * side;
     }
   }
   if (HasFlatTube(scene)) {
@@ -179,13 +179,13 @@ void BedMeasurer::AddTubeForce(const World& world, int bin) {
         const double vn = -p.vsx[i] * contact.nx - p.vsz[i] * contact.nz;
         const double f = law.Evaluate(contact.stretch, vn);
         if (p.z[i] < columns.z0) {
-          force_now_[kForceZEnd * P + k] += -f * contact.nz;
+          force_now_[kForceZEnd * n_phases + k] += -f * contact.nz;
           continue;
         }
         const double side = p.x[i] >= columns.x[c] ? 1.0 : -1.0;
         const bool inner = (columns.x[c] < centre) == (side > 0.0);
-        force_now_[(inner ? kForceZInner : kForceZOuter) * P + k] += -f * contact.nz;
-        force_now_[(inner ? kForceNInner : kForceNOuter) * P + k] += f * contact.nx * side;
+        force_now_[(inner ? kForceZInner : kForceZOuter) * n_phases + k] += -f * contact.nz;
+        force_now_[(inner ? kForceNInner : kForceNOuter) * n_phases + k] += f * contact.nx * side;
       }
     }
   }
@@ -206,14 +206,14 @@ void BedMeasurer::TrackFlux(const std::vector<double>& x, const std::vector<doub
 
 void BedMeasurer::SampleFields(const World& world, int phase) {
   ++g_evaluations;
-  const std::size_t P = static_cast<std::size_t>(phases_), k = static_cast<std::size_t>(phase);
+  const std::size_t n_phases = static_cast<std::size_t>(phases_), k = static_cast<std::size_t>(phase);
   GatherGrains(world, grains_);
   GatherContacts(world, grains_, contacts_);
   const ParticleArrays& p = world.particles();
   const std::array<Region, kRegionCount> regions = RegionBoxes(scene_, world.vessel_z());
   for (int r = 0; r < kRegionCount; ++r) {
     const std::array<double, kQuantityCount> v = MeasureRegion(regions[r], p, grains_, contacts_);
-    for (int q = 0; q < kQuantityCount; ++q) region_now_[static_cast<std::size_t>(r * static_cast<int>(kQuantityCount) + q) * P + k] = v[q];
+    for (int q = 0; q < kQuantityCount; ++q) region_now_[(static_cast<std::size_t>(r) * static_cast<std::size_t>(kQuantityCount) + static_cast<std::size_t>(q)) * n_phases + k] = v[q];
   }
   // Cells: each a one-box region; the grains and contacts are binned first so
   // that a cell sees only its own grains and the contacts whose branch can reach it.
@@ -227,7 +227,7 @@ void BedMeasurer::SampleFields(const World& world, int phase) {
     const int j0 = std::max(0, static_cast<int>(std::floor(z0 / cell_)));
     const int j1 = std::min(nz_ - 1, static_cast<int>(std::floor(z1 / cell_)));
     for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) cell_contacts[static_cast<std::size_t>(j * nx_ + i)].push_back(c);
+      for (int i = i0; i <= i1; ++i) cell_contacts[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i)].push_back(c);
     }
   }
   auto cell_of = [&](double x, double z) -> long {
@@ -272,12 +272,12 @@ void BedMeasurer::SampleFields(const World& world, int phase) {
       contacts.fz.push_back(contacts_.fz[q]);
     }
     const std::array<double, kQuantityCount> v = MeasureRegion(box, subs, grains, contacts);
-    for (int q = 0; q < kQuantityCount; ++q) cell_now_[(q * P + k) * cells + c] = v[q];
+    for (int q = 0; q < kQuantityCount; ++q) cell_now_[(q * n_phases + k) * cells + c] = v[q];
   }
 }
 
 void BedMeasurer::EndPeriod() {
-  const std::size_t P = static_cast<std::size_t>(phases_);
+  const std::size_t n_phases = static_cast<std::size_t>(phases_);
   if (fields_) {
     for (std::size_t s = 0; s < region_now_.size(); ++s) region_series_[s].push_back(region_now_[s]);
     std::fill(region_now_.begin(), region_now_.end(), kNaN);
@@ -286,8 +286,8 @@ void BedMeasurer::EndPeriod() {
       for (std::size_t c = 0; c < cells; ++c) {
         double sum = 0.0;
         int n = 0;
-        for (std::size_t k = 0; k < P; ++k) {
-          const double v = cell_now_[(q * P + k) * cells + c];
+        for (std::size_t k = 0; k < n_phases; ++k) {
+          const double v = cell_now_[(q * n_phases + k) * cells + c];
           if (std::isfinite(v)) sum += v, ++n;
         }
         cell_series_[q * cells + c].push_back(n > 0 ? sum / n : kNaN);
@@ -297,16 +297,16 @@ void BedMeasurer::EndPeriod() {
   }
   if (tube_force_) {
     for (std::size_t f = 0; f < kTubeForceCount; ++f) {
-      for (std::size_t k = 0; k < P; ++k) {
+      for (std::size_t k = 0; k < n_phases; ++k) {
         const long n = bin_steps_[k];
-        force_series_[f * P + k].push_back(n > 0 ? force_now_[f * P + k] / static_cast<double>(n) : kNaN);
+        force_series_[f * n_phases + k].push_back(n > 0 ? force_now_[f * n_phases + k] / static_cast<double>(n) : kNaN);
       }
     }
     std::fill(force_now_.begin(), force_now_.end(), 0.0);
     std::fill(bin_steps_.begin(), bin_steps_.end(), 0);
   }
   if (mouth_flux_) {
-    for (std::size_t k = 0; k < P; ++k) flux_series_[k].push_back(flux_now_[k]);
+    for (std::size_t k = 0; k < n_phases; ++k) flux_series_[k].push_back(flux_now_[k]);
     std::fill(flux_now_.begin(), flux_now_.end(), 0.0);
   }
 }
@@ -317,11 +317,11 @@ BedMeasures BedMeasurer::Finish() const {
   out.fields = fields_;
   out.tube_force = tube_force_;
   out.mouth_flux = mouth_flux_;
-  const std::size_t P = static_cast<std::size_t>(phases_);
+  const std::size_t n_phases = static_cast<std::size_t>(phases_);
   if (fields_) {
     for (int r = 0; r < kRegionCount; ++r) {
       for (int q = 0; q < kQuantityCount; ++q) {
-        out.region[r][q] = Summarise(region_series_, static_cast<std::size_t>(r * static_cast<int>(kQuantityCount) + q) * P, phases_);
+        out.region[r][q] = Summarise(region_series_, (static_cast<std::size_t>(r) * static_cast<std::size_t>(kQuantityCount) + static_cast<std::size_t>(q)) * n_phases, phases_);
       }
     }
     out.nx = nx_;
@@ -337,7 +337,7 @@ BedMeasures BedMeasurer::Finish() const {
     }
   }
   if (tube_force_) {
-    for (int f = 0; f < kTubeForceCount; ++f) out.tube[f] = Summarise(force_series_, f * P, phases_);
+    for (int f = 0; f < kTubeForceCount; ++f) out.tube[f] = Summarise(force_series_, f * n_phases, phases_);
   }
   if (mouth_flux_) {
     // Crossings per bin summed over the bins: the net flux per period (a sum, not a mean, over phases).

@@ -8,7 +8,8 @@ namespace vibrobed {
 
 double WalkMeanAbs(long n) {
   if (n <= 0) return 0.0;
-  const double m = static_cast<double>(n / 2);
+  const long half = n / 2;  // m = floor(n / 2): an odd walk ends one step past the even one
+  const double m = static_cast<double>(half);
   // C(2m, m) / 4^m through lgamma: exact to rounding for any n a window can hold.
   const double central = std::exp(std::lgamma(2.0 * m + 1.0) - 2.0 * std::lgamma(m + 1.0) - 2.0 * m * std::numbers::ln2);
   return (n % 2 == 1 ? static_cast<double>(n) : 2.0 * m) * central;
