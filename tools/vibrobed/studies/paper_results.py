@@ -42,7 +42,7 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
-from vibrobed.archive import open_archive, student_two_sided_p
+from vibrobed.archive import AGGREGATE_FLAGS, open_archive, student_two_sided_p
 
 NUMBERS = "paper_results.json"
 RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
@@ -359,11 +359,16 @@ def _where(p: dict) -> str:
     return f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}"
 
 
+def _letters(flags) -> str:
+    """The one-letter codes of a grid point's flags (vibrobed.schema.AGGREGATE_FLAGS), e.g. "DT"."""
+    return "".join(letter for bit, _, letter, _ in AGGREGATE_FLAGS if (flags or 0) & bit)
+
+
 def _grid_flags(pts: list[dict]) -> str:
     parts = []
-    for bit, name in ((2, "drift"), (4, "memory"), (1, "failures"), (16, "few_replicas"), (32, "modified"),
-                      (8, "target_missed")):
-        sel = [p for p in pts if (p["flags"] or 0) & bit]
+    bits = {name: bit for bit, name, _, _ in AGGREGATE_FLAGS}
+    for name in ("drift", "memory", "failures", "few_replicas", "modified", "target_missed"):
+        sel = [p for p in pts if (p["flags"] or 0) & bits[name]]
         if name == "target_missed":
             parts.append(f"target_missed {len(sel)} (the sem of Δz stayed above the target at the replica limit)")
         else:
@@ -440,10 +445,7 @@ def render(summary: dict, figure_names: list[str]) -> str:
     for p in tube:
         key = (p["gamma"], p["omega"], p["dc"])
         ctl, eff = control.get(key), effect.get(key)
-        flags = "".join(l for b, l in ((1, "F"), (2, "D"), (4, "M"), (8, "T"), (16, "R"), (32, "X"))
-                        if (p["flags"] or 0) & b) + ("/" + "".join(
-                            l for b, l in ((1, "F"), (2, "D"), (4, "M"), (8, "T"), (16, "R"), (32, "X"))
-                            if (ctl["flags"] or 0) & b) if ctl and ctl["flags"] else "")
+        flags = _letters(p["flags"]) + ("/" + _letters(ctl["flags"]) if ctl and ctl["flags"] else "")
         L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {_pm(p['delta_z_mean'], p['delta_z_sem'])} | "
                  f"{_pm(ctl['delta_z_mean'], ctl['delta_z_sem']) if ctl else '–'} | "
                  f"{_pm(eff['delta_z_mean'], eff['delta_z_sem']) if eff else '–'} | "
