@@ -49,8 +49,8 @@ TEST(ShippedScenes, Maeno1995IsThePapersCase) {
   EXPECT_FALSE(d.measure.energy);
   // The paper ran 40 periods from a settled bed; the shipped preparation and
   // window are the ones the memory diagnostic chose (docs/STATISTICS.md §4).
-  EXPECT_EQ(d.run.periods, 80.0);
-  EXPECT_EQ(d.run.transient_periods, 20);
+  EXPECT_EQ(d.run.periods, 140.0);
+  EXPECT_EQ(d.run.transient_periods, 60);
   EXPECT_EQ(d.init.preshake_periods, 20);
   EXPECT_EQ(d.init.preshake_gamma, 7.0);
   EXPECT_EQ(d.init.preshake_omega, 3.0);
