@@ -395,7 +395,8 @@ def test_run_when_the_disk_fills_up_during_the_case_fails_clearly(tmp_path):
     disk = Tmpfs(tmp_path / "disk", "4m")
     try:
         out = disk.directory / "one.h5"
-        job = rh.Job(rh.mpi_args(None, "run", rh.SCENE, "--set", "run.periods=40.0", "--set", "init.drag_time=10.0",
+        job = rh.Job(rh.mpi_args(None, "run", rh.SCENE, "--set", "run.periods=40.0", "--set", "run.transient_periods=10",
+                                 "--set", "init.drag_time=10.0",
                                  "--set", "init.free_settle_time=5.0", "--out", out), cwd=tmp_path)
         deadline = time.monotonic() + 120
         while job.seen("settle") is None:  # the first progress line: the case has started

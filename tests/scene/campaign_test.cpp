@@ -70,7 +70,7 @@ TEST(Campaign, AxesKeepFileOrder) {
 TEST(Campaign, UnquotedDottedKeysAreSceneKeys) {
   const CampaignDef c = LoadText("dotted.toml", R"(
 [set]
-run.periods = 30.0
+run.periods = 100.0
 [axes]
 drive.gamma = [5, 6]
 )");
@@ -95,12 +95,12 @@ TEST(Campaign, WhereMatchesIntegersAgainstFloats) {
 "drive.gamma" = [5.0, 7.0]
 [[override]]
 where = { "drive.gamma" = 7 }
-set = { "run.periods" = 60.0 }
+set = { "run.periods" = 100.0 }
 )");
   ASSERT_EQ(c.overrides.size(), 1U);
   EXPECT_EQ(c.overrides[0].where[0].second.toml_text, "7.0");
-  EXPECT_EQ(BuildCase(c, {1}).run.periods, 60.0);
-  EXPECT_EQ(BuildCase(c, {0}).run.periods, 80.0);
+  EXPECT_EQ(BuildCase(c, {1}).run.periods, 100.0);
+  EXPECT_EQ(BuildCase(c, {0}).run.periods, 140.0);
 }
 
 TEST(Campaign, AllCampaignKeys) {
@@ -118,7 +118,7 @@ TEST(Campaign, AllCampaignKeys) {
 }
 
 TEST(Campaign, BaseSceneErrorsAreCaughtAtLoad) {
-  const InputError e = CatchInputError([] { LoadText("base_bad.toml", "[set]\n\"run.transient_periods\" = 90\n"); });
+  const InputError e = CatchInputError([] { LoadText("base_bad.toml", "[set]\n\"run.transient_periods\" = 150\n"); });
   EXPECT_EQ(e.key(), "run.transient_periods");
   EXPECT_TRUE(Contains(e.what(), "base_bad.toml:4")) << e.what();
 }

@@ -184,7 +184,7 @@ TEST(ShippedCampaigns, TypedCaseScenesEqualTheTextPath) {
       LoadCampaign(WriteTempFile("typed.toml", "[campaign]\nscene = \"" + ShippedScene("maeno1995.toml").string() + R"("
 seed = 9
 [set]
-"run.periods" = 40
+"run.periods" = 100
 "init.fill_height" = 61.5
 [axes]
 "drive.gamma" = [5, 6.25, 1e1]

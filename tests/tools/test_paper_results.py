@@ -13,21 +13,22 @@ from pathlib import Path
 import numpy as np
 
 from vibrobed.studies import paper_results as pr
+from vibrobed.studies import verdicts
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_weighted_slope_equal_weights_is_least_squares():
     x, y = [18.0, 24.0, 30.0], [1.0, 2.0, 4.0]
-    slope, se = pr.weighted_slope(x, y, [0.5, 0.5, 0.5])
+    slope, se = verdicts.weighted_slope(x, y, [0.5, 0.5, 0.5])
     assert math.isclose(slope, np.polyfit(x, y, 1)[0], rel_tol=1e-12)
     # se of an inverse-variance slope: 1 / sqrt(sum (x - mean)^2 / sem^2) = 0.5 / sqrt(72)
     assert math.isclose(se, 0.5 / math.sqrt(72.0), rel_tol=1e-12)
 
 
 def test_weighted_slope_needs_two_points_with_errors():
-    assert all(math.isnan(v) for v in pr.weighted_slope([1.0], [2.0], [0.1]))
-    assert all(math.isnan(v) for v in pr.weighted_slope([1.0, 2.0], [2.0, 3.0], [0.1, float("nan")]))
+    assert all(math.isnan(v) for v in verdicts.weighted_slope([1.0], [2.0], [0.1]))
+    assert all(math.isnan(v) for v in verdicts.weighted_slope([1.0, 2.0], [2.0, 3.0], [0.1, float("nan")]))
 
 
 def grid(delta_z, sem=0.3, flags=0):
@@ -39,27 +40,27 @@ def grid(delta_z, sem=0.3, flags=0):
 
 def test_a_clear_trend_is_supported_and_its_opposite_contradicted():
     pts = grid(lambda g, w, d: 0.5 * (d - 24.0))
-    assert pr.trend(pts, "delta_z", "dc", ("gamma", "omega"), +1)["verdict"] == "supported"
-    assert pr.trend(pts, "delta_z", "dc", ("gamma", "omega"), -1)["verdict"] == "contradicted"
+    assert verdicts.trend(pts, "delta_z", "dc", ("gamma", "omega"), +1)["verdict"] == "supported"
+    assert verdicts.trend(pts, "delta_z", "dc", ("gamma", "omega"), -1)["verdict"] == "contradicted"
 
 
 def test_noise_without_a_trend_is_inconclusive():
     rng = np.random.default_rng(3)
     noise = {(g, w, d): rng.normal(0, 0.3) for g in (5.0, 6.0, 7.0) for w in (3.0, 4.0, 5.0)
              for d in (18.0, 24.0, 30.0)}
-    t = pr.trend(grid(lambda g, w, d: noise[(g, w, d)]), "delta_z", "dc", ("gamma", "omega"), +1)
+    t = verdicts.trend(grid(lambda g, w, d: noise[(g, w, d)]), "delta_z", "dc", ("gamma", "omega"), +1)
     assert t["verdict"] == "inconclusive", t
 
 
 def test_slices_that_disagree_are_mixed():
-    t = pr.trend(grid(lambda g, w, d: (d - 24.0) * (1.0 if g < 7 else -3.0)), "delta_z", "dc",
+    t = verdicts.trend(grid(lambda g, w, d: (d - 24.0) * (1.0 if g < 7 else -3.0)), "delta_z", "dc",
                  ("gamma", "omega"), +1)
     assert t["verdict"] == "mixed" and t["agree"] == 6 and t["oppose"] == 3
 
 
 def test_flagged_points_are_left_out_and_counted():
     # Only the drifting points carry the trend: without them nothing is left to see.
-    t = pr.trend(grid(lambda g, w, d: 0.0 if d != 30.0 else 5.0, flags=lambda g, w, d: 2 if d == 30.0 else 0),
+    t = verdicts.trend(grid(lambda g, w, d: 0.0 if d != 30.0 else 5.0, flags=lambda g, w, d: 2 if d == 30.0 else 0),
                  "delta_z", "dc", ("gamma", "omega"), +1)
     assert t["excluded"] == 9 and t["verdict"] == "inconclusive"
 

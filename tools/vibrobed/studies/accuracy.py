@@ -54,9 +54,11 @@ STAGES = ("bounds", "contacts", "trajectory", "skin", "observables", "replicas",
 # Observables: Gamma 5, omega 3, Dc 30 (the scene's defaults), 20 periods (5 transient), seeds 1..N.
 OBS_DTS = (0.008, 0.004, 0.002, 0.001, 0.00025)
 OBS_PERIODS = 20
+OBS_TRANSIENT = 5
 OBS_REPLICAS = 8
 REPLICA_COUNT = 16      # campaign replicas for the sem study
 REPLICA_PERIODS = 40    # the paper protocol
+REPLICA_TRANSIENT = 10
 
 # Two-sided 95% Student t quantiles by degrees of freedom.
 T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
@@ -227,6 +229,7 @@ def stage_observables(args) -> None:
                     return
                 integrator, dt, seed = pending.pop(0)
             sets = {"run.dt": dt, "run.integrator": integrator, "run.seed": seed, "run.periods": OBS_PERIODS,
+                    "run.transient_periods": OBS_TRANSIENT,
                     "scene.measurements": '["delta_z","flow","monitors","energy"]'}
             d = cli_run(args, sets)
             row = {"integrator": integrator, "dt_target": dt, "dt": d.get("dt"), "seed": seed,
@@ -304,7 +307,8 @@ def stage_replicas(args) -> None:
         scene = os.path.join(ROOT, "campaigns", "scenes", "maeno1995.toml")
         with open(camp, "w") as f:
             f.write(f'[campaign]\nname = "replicas"\nscene = "{scene}"\nreplicas = {args.replica_count}\n'
-                    f'seed = 20260401\noutput = "{archive}"\n\n[set]\n"run.periods" = {REPLICA_PERIODS}.0\n')
+                    f'seed = 20260401\noutput = "{archive}"\n\n[set]\n"run.periods" = {REPLICA_PERIODS}.0\n'
+                    f'"run.transient_periods" = {REPLICA_TRANSIENT}\n')
         env = dict(os.environ)
         env.update({"OMPI_MCA_rmaps_base_oversubscribe": "1", "OMPI_MCA_btl": "self,vader,tcp",
                     "OMPI_MCA_btl_tcp_if_include": "lo", "OMPI_MCA_oob_tcp_if_include": "lo", "OMPI_MCA_pml": "ob1"})

@@ -28,7 +28,6 @@ combined slope has the opposite sign at p < 0.01; "inconclusive" otherwise.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
 import sys
@@ -42,16 +41,16 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
-from vibrobed.archive import AGGREGATE_FLAGS, open_archive, student_two_sided_p
+from vibrobed.archive import AGGREGATE_FLAGS, open_archive
+from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, SIGNIFICANCE, fingerprint, letters, pm, pval,
+                                       trend)
 
 NUMBERS = "paper_results.json"
 RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
             "run.transient_periods", "run.dt", "grains.count")
 QUICK_NUMBERS = "quick_aggregates.json"
-SIGNIFICANCE = 0.01
 INT_KEYS = ("delta_z_n", "done", "failed", "requested", "nonstationary", "flags")
 CASE_DRIFT_CHANCE = 2 * 0.0026998  # two-sided P(|z| > 3), for delta z and for I
-EXCLUDING_FLAGS = 1 | 2 | 4  # failures, drift, memory: the point's mean is not trusted
 POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "done", "failed", "requested",
               "nonstationary", "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p",
               "flags")
@@ -60,10 +59,6 @@ POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "do
 def _finite(v):
     v = v.item() if hasattr(v, "item") else v
     return None if isinstance(v, float) and not math.isfinite(v) else v
-
-
-def fingerprint(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.exists() else ""
 
 
 # -- archive -> numbers ------------------------------------------------------
@@ -126,59 +121,6 @@ def same_seeds(first: Path, second: Path) -> int:
 
 
 # -- trends ------------------------------------------------------------------
-def weighted_slope(x, y, sem) -> tuple[float, float]:
-    """Inverse-variance weighted least-squares slope of y on x, and its se."""
-    x, y, sem = (np.asarray(v, dtype=float) for v in (x, y, sem))
-    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(sem) & (sem > 0)
-    if np.count_nonzero(ok) < 2 or np.ptp(x[ok]) == 0:
-        return math.nan, math.nan
-    w = 1.0 / sem[ok] ** 2
-    xm = np.sum(w * x[ok]) / np.sum(w)
-    ym = np.sum(w * y[ok]) / np.sum(w)
-    sxx = np.sum(w * (x[ok] - xm) ** 2)
-    return float(np.sum(w * (x[ok] - xm) * (y[ok] - ym)) / sxx), float(1.0 / math.sqrt(sxx))
-
-
-def _p(slope: float, se: float) -> float:
-    return student_two_sided_p(slope / se, 1e6) if math.isfinite(slope) and se > 0 else math.nan
-
-
-def trend(points: list[dict], value: str, along: str, fixed: tuple[str, ...], sign: int) -> dict:
-    """The paper's claim that `value` changes with `along` in direction `sign`
-    at every combination of the `fixed` keys, on the trusted points."""
-    trusted = [p for p in points if not (p["flags"] or 0) & EXCLUDING_FLAGS]
-    keys = sorted({tuple(p[k] for k in fixed) for p in points})
-    slices = []
-    for key in keys:
-        sel = sorted((p for p in trusted if tuple(p[k] for k in fixed) == key), key=lambda p: p[along])
-        x = [p[along] for p in sel]
-        y = [p[f"{value}_mean"] if p[f"{value}_mean"] is not None else math.nan for p in sel]
-        s = [p[f"{value}_sem"] if p[f"{value}_sem"] is not None else math.nan for p in sel]
-        slope, se = weighted_slope(x, y, s)
-        slices.append({"at": dict(zip(fixed, key)), "points": len(sel), "slope": slope, "se": se,
-                       "p": _p(slope, se)})
-    usable = [s for s in slices if math.isfinite(s["slope"]) and s["se"] > 0]
-    if usable:
-        w = np.array([1 / s["se"] ** 2 for s in usable])
-        combined = float(np.sum(w * [s["slope"] for s in usable]) / np.sum(w))
-        combined_se = float(1 / math.sqrt(np.sum(w)))
-    else:
-        combined, combined_se = math.nan, math.nan
-    combined_p = _p(combined, combined_se)
-    agree = sum(1 for s in usable if s["p"] < SIGNIFICANCE and s["slope"] * sign > 0)
-    oppose = sum(1 for s in usable if s["p"] < SIGNIFICANCE and s["slope"] * sign < 0)
-    if agree and oppose:
-        verdict = "mixed"
-    elif math.isfinite(combined_p) and combined_p < SIGNIFICANCE and combined * sign < 0:
-        verdict = "contradicted"
-    elif math.isfinite(combined_p) and combined_p < SIGNIFICANCE and combined * sign > 0 and not oppose:
-        verdict = "supported"
-    else:
-        verdict = "inconclusive"
-    return {"sign": sign, "slices": slices, "combined": combined, "combined_se": combined_se, "combined_p": combined_p,
-            "agree": agree, "oppose": oppose, "excluded": len(points) - len(trusted), "verdict": verdict}
-
-
 def tube_effect(points: list[dict]) -> list[dict]:
     """Δz with the tube minus Δz of its no-tube control at the same place."""
     control = {(p["gamma"], p["omega"], p["dc"]): p for p in points if not p["tube"]}
@@ -218,18 +160,6 @@ def claims(summary: dict) -> list[dict]:
 
 
 # -- numbers -> figures and text -------------------------------------------------
-def _pm(mean, sem, digits=2) -> str:
-    if mean is None or not math.isfinite(mean):
-        return "–"
-    if sem is None or not math.isfinite(sem):
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} ± {sem:.{digits}f}"
-
-
-def _pval(p) -> str:
-    return "–" if p is None or not math.isfinite(p) else (f"{p:.2g}" if p >= 1e-4 else "<1e-4")
-
-
 def draw(summary: dict, figures: Path) -> list[str]:
     """Δz against D_c and I against ω, one panel per Γ; returns the file names."""
     import matplotlib
@@ -303,7 +233,7 @@ def _replicas(adaptive: dict) -> str:
 
 def _in_words(v: dict) -> str:
     n = sum(1 for s in v["slices"] if math.isfinite(s["slope"]))
-    combined = (f"the combined slope is {_pm(v['combined'], v['combined_se'], 3)} (p {_pval(v['combined_p'])})"
+    combined = (f"the combined slope is {pm(v['combined'], v['combined_se'], 3)} (p {pval(v['combined_p'])})"
                 if math.isfinite(v["combined"]) else "no slope could be estimated")
     sig = math.isfinite(v["combined_p"]) and v["combined_p"] < SIGNIFICANCE
     lean = ""
@@ -327,20 +257,20 @@ def _follow_up(summary: dict) -> list[str]:
     L = ["", "## A longer window where the halves disagreed", "",
          f"The same cases ({f['same_seeds']} of {f['counts'].get('done', 0) + f['counts'].get('failed', 0)} seeds equal to the paper campaign's: the campaign seed, the axis values and the replica give them) rerun with periods "
          f"{r['run.periods']} and transient {r['run.transient_periods']} instead of {r0['run.periods']} and "
-         f"{r0['run.transient_periods']} (`campaigns/maeno1995_window.toml`, archive `{f['archive']}`, "
+         f"{r0['run.transient_periods']} (archive `{f['archive']}`, "
          f"{_duration(f['wall_s'])} on the same machine). p(Δz), p(I): the window-halves test; memory: the p of "
          "the memory slope.", "",
          "| Γ | ω | D_c | tube | Δz, shipped window | p(Δz), p(I), memory | Δz, longer window | p(Δz), p(I), memory |",
          "|---|---|---|---|---|---|---|---|"]
 
     def checks(p):
-        return f"{_pval(p['delta_z_halves_p'])}, {_pval(p['I_halves_p'])}, {_pval(p['memory_p'])}"
+        return f"{pval(p['delta_z_halves_p'])}, {pval(p['I_halves_p'])}, {pval(p['memory_p'])}"
 
     for p in sorted(f["points"], key=lambda p: (p["gamma"], p["omega"], -p["dc"], not p["tube"])):
         b = base.get((p["gamma"], p["omega"], p["dc"], p["tube"]))
         L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {'yes' if p['tube'] else 'no'} | "
-                 + (f"{_pm(b['delta_z_mean'], b['delta_z_sem'])} ({b['done']}) | {checks(b)} | " if b else "– | – | ")
-                 + f"{_pm(p['delta_z_mean'], p['delta_z_sem'])} ({p['done']}) | {checks(p)} |")
+                 + (f"{pm(b['delta_z_mean'], b['delta_z_sem'])} ({b['done']}) | {checks(b)} | " if b else "– | – | ")
+                 + f"{pm(p['delta_z_mean'], p['delta_z_sem'])} ({p['done']}) | {checks(p)} |")
     flagged = [p for p in f["points"] if (p["flags"] or 0) & EXCLUDING_FLAGS]
     before = [b for b in (base.get((p["gamma"], p["omega"], p["dc"], p["tube"])) for p in f["points"])
               if b and (b["flags"] or 0) & EXCLUDING_FLAGS]
@@ -357,11 +287,6 @@ def _follow_up(summary: dict) -> list[str]:
 
 def _where(p: dict) -> str:
     return f"Γ {p['gamma']:g} ω {p['omega']:g} D_c {p['dc']:g}{'' if p['tube'] else ' (no tube)'}"
-
-
-def _letters(flags) -> str:
-    """The one-letter codes of a grid point's flags (vibrobed.schema.AGGREGATE_FLAGS), e.g. "DT"."""
-    return "".join(letter for bit, _, letter, _ in AGGREGATE_FLAGS if (flags or 0) & bit)
 
 
 def _grid_flags(pts: list[dict]) -> str:
@@ -430,8 +355,8 @@ def render(summary: dict, figure_names: list[str]) -> str:
           "|---|---|---|---|---|---|"]
     for v in verdicts:
         n = sum(1 for s in v["slices"] if math.isfinite(s["slope"]))
-        L.append(f"| {v['title']} | **{v['verdict']}** | {_pm(v['combined'], v['combined_se'], 3)} | "
-                 f"{_pval(v['combined_p'])} | {v['agree']} / {v['oppose']} ({n}) | {v['excluded']} |")
+        L.append(f"| {v['title']} | **{v['verdict']}** | {pm(v['combined'], v['combined_se'], 3)} | "
+                 f"{pval(v['combined_p'])} | {v['agree']} / {v['oppose']} ({n}) | {v['excluded']} |")
     L += ["", "In words:", ""]
     L += [f"- {_in_words(v)}" for v in verdicts]
     L += ["", "## Every grid point", "",
@@ -445,13 +370,13 @@ def render(summary: dict, figure_names: list[str]) -> str:
     for p in tube:
         key = (p["gamma"], p["omega"], p["dc"])
         ctl, eff = control.get(key), effect.get(key)
-        flags = _letters(p["flags"]) + ("/" + _letters(ctl["flags"]) if ctl and ctl["flags"] else "")
-        L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {_pm(p['delta_z_mean'], p['delta_z_sem'])} | "
-                 f"{_pm(ctl['delta_z_mean'], ctl['delta_z_sem']) if ctl else '–'} | "
-                 f"{_pm(eff['delta_z_mean'], eff['delta_z_sem']) if eff else '–'} | "
-                 f"{_pm(p['I_mean'], p['I_sem'], 0)} | {_pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
+        flags = letters(p["flags"]) + ("/" + letters(ctl["flags"]) if ctl and ctl["flags"] else "")
+        L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {pm(p['delta_z_mean'], p['delta_z_sem'])} | "
+                 f"{pm(ctl['delta_z_mean'], ctl['delta_z_sem']) if ctl else '–'} | "
+                 f"{pm(eff['delta_z_mean'], eff['delta_z_sem']) if eff else '–'} | "
+                 f"{pm(p['I_mean'], p['I_sem'], 0)} | {pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
                  f"{p['done']}+{p['failed']}f | {p['nonstationary']} | "
-                 f"{_pm(p['memory_slope'], p['memory_slope_se'])} ({_pval(p['memory_p'])}) | {flags or '–'} |")
+                 f"{pm(p['memory_slope'], p['memory_slope_se'])} ({pval(p['memory_p'])}) | {flags or '–'} |")
     L += _follow_up(summary)
     L += ["", "## Figures", ""]
     L += [f"![{n}](figures/{n})" for n in figure_names]
@@ -475,8 +400,9 @@ def render(summary: dict, figure_names: list[str]) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.paper_results", description=__doc__.split("\n\n")[0])
     p.add_argument("archive", type=Path, nargs="?", help="an archive of campaigns/maeno1995.toml")
-    p.add_argument("--follow-up", type=Path, help="an archive of campaigns/maeno1995_window.toml: the points "
-                   "that drifted, rerun with a longer transient and window, shown beside the paper campaign")
+    p.add_argument("--follow-up", type=Path, help="an archive of the same campaign at some of "
+                   "its points with a longer transient and window (--set run.periods=... --set "
+                   "run.transient_periods=...): the points that drifted, shown beside the paper campaign")
     p.add_argument("--docs", type=Path, required=True, help="the docs directory (RESULTS.md, figures/)")
     p.add_argument("--check", action="store_true", help="exit 1 if RESULTS.md is not what the stored numbers give, "
                    "or the numbers predate the current physics")
