@@ -78,5 +78,8 @@ def test_findings_script_on_a_tiny_archive(bed_case):
                        cwd=directory, capture_output=True, text=True, env={"PYTHONPATH": str(SOURCE_DIR / "tools")})
     assert r.returncode == 0, r.stderr
     text = md.read_text()
-    assert "Half 1" in text and "Half 2" in text and "inconclusive" in text
-    assert (directory / "figures" / "findings_friction.png").stat().st_size > 1000
+    # One point, no smooth tube: every link that needs a comparison has nothing to compare.
+    assert "The conjecture, link by link" in text and "**inconclusive**" in text
+    for name in ("findings_inside_outside.png", "findings_level.png", "findings_phases.png"):
+        assert (directory / "figures" / name).stat().st_size > 1000
+    assert (directory / "figures" / "findings.json").exists()

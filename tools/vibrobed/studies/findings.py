@@ -1,169 +1,245 @@
-"""docs/FINDINGS.md from an archive of campaigns/conjecture.toml: the paper's closing conjecture, tested.
+"""The paper's closing conjecture, tested: docs/FINDINGS.md and its figures, from an archive.
 
-Per grid point (Dc, omega, rough or smooth tube) the mean over done replicas
-of each case's window mean, with the sem over replicas, of: delta z, the
-packing fraction, granular temperature and pressure inside and outside the
-tube, the vertical force on the tube's inner faces and the upward flux
-through its mouth. Figures go next to the markdown file.
+Maeno (1995, §V) conjectures that convection pushes the material inside the
+tube up, that friction with the tube keeps it from fluidising so that it
+stays denser, and that the denser material is pushed down: a thinner, more
+frictional tube has a lower level inside. campaigns/conjecture.toml runs the
+bed with a rough tube (disc columns, the paper's) and a smooth one (flat
+columns: their faces carry no vertical force) across D_c and ω. This module
+reduces its archive to one JSON file (docs/figures/findings.json), then writes
+docs/FINDINGS.md and the figures from those numbers alone:
 
-    python3 -m vibrobed.studies.findings conjecture.h5 [--out docs/FINDINGS.md]
+    python3 -m vibrobed.studies.findings ARCHIVE --docs docs      # summarise, draw, write
+    python3 -m vibrobed.studies.findings --docs docs --check      # FINDINGS.md matches the JSON?
+    python3 -m vibrobed.studies.findings ARCHIVE --out DIR/X.md   # anywhere else (figures in DIR/figures)
 
-The verdicts compare with a two-sided z test at 2 sem (combined); a
-difference inside that band is written "inconclusive".
+Per grid point the bed quantities (docs/MEASUREMENTS.md) are means over done
+replicas with their sem; inside − outside is the paired difference within
+each replica. Each link of the conjecture is a claim over the grid points,
+tested point by point and combined (vibrobed.studies.verdicts, p < 0.01);
+points flagged for failures, drift or preparation memory are left out.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from vibrobed.archive import open_archive
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    tomllib = None
 
-COLUMNS = ("delta_z_mean", "packing_fraction_inside", "packing_fraction_outside", "granular_temperature_inside",
-           "granular_temperature_outside", "pressure_inside", "pressure_outside", "tube_force_z_inner",
-           "mouth_flux_up")
-WALLS = {0: "rough (discs)", 1: "smooth (flat)"}
+from vibrobed.archive import open_archive, student_two_sided_p
+from vibrobed.studies.verdicts import EXCLUDING_FLAGS, SIGNIFICANCE, fingerprint, trend, verdict, z_p
 
-
-def table(path: Path) -> tuple[list[dict], dict]:
-    """One row per grid point: its axis values and (mean, sem, n) per column; and the study's cost."""
-    rows = []
-    with open_archive(str(path)) as a:
-        wall = a.case("wall_s")
-        cost = {"cases": int(a.n_done), "case_hours": float(np.nansum(wall)) / 3600.0}
-        values = {c: np.asarray(a.case(c), dtype=float) for c in COLUMNS}
-        for g in range(a.grid_points):
-            cases = a.cases_of(g)
-            row = {"point": a.grid_dict(g), "label": a.grid_label(g)}
-            for c in COLUMNS:
-                v = values[c][cases]
-                v = v[np.isfinite(v)]
-                sem = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
-                row[c] = (float(np.mean(v)) if len(v) else math.nan, sem, len(v))
-            rows.append(row)
-    return rows, cost
+NUMBERS = "findings.json"
+QUICK_NUMBERS = "quick_aggregates.json"
+QUANTITIES = ("packing_fraction", "granular_temperature", "pressure")
+CASE_KEYS = tuple(f"{q}_{r}" for q in QUANTITIES for r in ("inside", "outside")) + (
+    "tube_force_z_inner", "tube_force_z_outer", "tube_force_z_end", "tube_force_n_inner", "mouth_flux_up", "I")
+PHASE_KEYS = ("mouth_flux_up_phase", "tube_force_z_inner_phase")
+WALL_WORDS = {"discs": "rough", "flat": "smooth"}
+RUN_KEYS = ("init.preshake_periods", "run.periods", "run.transient_periods", "measure.phases", "grains.count",
+            "drive.gamma", "tube.walls")
 
 
-def compare(a: tuple, b: tuple) -> tuple[float, float, str]:
-    """a - b with its combined sem and the verdict at 2 sem."""
-    diff = a[0] - b[0]
-    sem = math.hypot(a[1], b[1])
-    if not (math.isfinite(diff) and math.isfinite(sem)) or sem == 0:
-        return diff, sem, "inconclusive"
-    if abs(diff) < 2 * sem:
-        return diff, sem, "inconclusive"
-    return diff, sem, "higher" if diff > 0 else "lower"
+def _finite(v):
+    v = float(v)
+    return v if math.isfinite(v) else None
 
 
-def pm(v: tuple) -> str:
-    return "—" if not math.isfinite(v[0]) else (f"{v[0]:.4g} ± {v[1]:.2g}" if math.isfinite(v[1]) else f"{v[0]:.4g}")
+def _stat(values) -> dict:
+    """Mean, sem over replicas, n and the two-sided p of mean = 0 (Student, n − 1)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    n = len(v)
+    mean = float(np.mean(v)) if n else math.nan
+    sem = float(np.std(v, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+    p = student_two_sided_p(mean / sem, n - 1) if n > 1 and sem > 0 else math.nan
+    return {"mean": _finite(mean), "sem": _finite(sem), "n": n, "p": _finite(p)}
 
 
-def _err(v: float) -> float:
-    """An error bar matplotlib can draw: a missing sem (one replica) draws none."""
-    return v if math.isfinite(v) else 0.0
+def _walls_axis(campaign_text: str) -> list[str]:
+    """The string values of the campaign's tube.walls axis (the archive keeps their index)."""
+    try:
+        axes = tomllib.loads(campaign_text).get("axes", {})
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return []
+    return [str(v) for v in axes.get("tube.walls", [])]
 
 
-def figures(rows: list[dict], out_dir: Path) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = []
-
-    def series(key, walls=None):
-        pts = [r for r in rows if walls is None or r["point"].get("tube.walls", 0) == walls]
-        pts.sort(key=lambda r: (r["point"].get("drive.omega", 0), r["point"].get("tube.dc", 0)))
-        return pts
-
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
-    for ax, q in zip(axes, ("packing_fraction", "granular_temperature", "pressure")):
-        for side, marker in (("inside", "o"), ("outside", "s")):
-            pts = series(q, 0)
-            x = [r["point"].get("tube.dc", math.nan) + 0.3 * (side == "outside") for r in pts]
-            ax.errorbar(x, [r[f"{q}_{side}"][0] for r in pts], yerr=[_err(r[f"{q}_{side}"][1]) for r in pts],
-                        fmt=marker, label=side)
-        ax.set_xlabel("Dc")
-        ax.set_title(q.replace("_", " ") + " (rough tube)")
-        ax.legend()
-    fig.tight_layout()
-    names.append("findings_inside_outside.png")
-    fig.savefig(out_dir / names[-1], dpi=90)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
-    for walls, marker in ((0, "o"), (1, "s")):
-        pts = series("", walls)
-        dc = [r["point"].get("tube.dc", math.nan) for r in pts]
-        for ax, key in zip(axes, ("tube_force_z_inner", "delta_z_mean")):
-            ax.errorbar(dc, [r[key][0] for r in pts], yerr=[_err(r[key][1]) for r in pts], fmt=marker, label=WALLS[walls])
-            ax.set_xlabel("Dc")
-            ax.set_title(key.replace("_", " "))
-        axes[2].errorbar([r["mouth_flux_up"][0] for r in pts], [r["delta_z_mean"][0] for r in pts],
-                         xerr=[_err(r["mouth_flux_up"][1]) for r in pts], yerr=[_err(r["delta_z_mean"][1]) for r in pts],
-                         fmt=marker, label=WALLS[walls])
-    axes[2].set_xlabel("upward flux through the mouth (grains/period)")
-    axes[2].set_ylabel("Δz")
-    for ax in axes:
-        ax.legend()
-    fig.tight_layout()
-    names.append("findings_friction.png")
-    fig.savefig(out_dir / names[-1], dpi=90)
-    plt.close(fig)
-    return names
+# -- archive -> numbers ------------------------------------------------------
+def summarise(archive: Path, quick_numbers: Path) -> dict:
+    with open_archive(str(archive)) as a:
+        prov = a.provenance()
+        grid = a.grid_frame()
+        walls_axis = _walls_axis(prov.get("campaign_text", ""))
+        default_walls = str(a.scene_value("tube.walls", "discs"))
+        cases = {k: np.asarray(a.case(k), dtype=float) for k in CASE_KEYS + PHASE_KEYS}
+        phases = int(a.scene_value("measure.phases", 4))
+        points = []
+        for g, row in grid.iterrows():
+            sel = a.cases_of(g)
+            walls = walls_axis[int(row["tube.walls"])] if "tube.walls" in row and walls_axis else default_walls
+            p = {"dc": float(row["tube.dc"]), "omega": float(row["drive.omega"]), "gamma": float(row["drive.gamma"]),
+                 "walls": WALL_WORDS.get(walls, walls),
+                 "delta_z_mean": _finite(row["delta_z_mean"]), "delta_z_sem": _finite(row["delta_z_sem"]),
+                 "done": int(row["done"]), "failed": int(row["failed"]), "nonstationary": int(row["nonstationary"]),
+                 "flags": int(row["flags"])}
+            for k in CASE_KEYS:
+                p[k] = _stat(cases[k][sel])
+            for q in QUANTITIES:
+                p[f"{q}_difference"] = _stat(cases[f"{q}_inside"][sel] - cases[f"{q}_outside"][sel])
+            for k in PHASE_KEYS:
+                p[k] = [_stat(cases[k][sel, j]) for j in range(phases)]
+            points.append(p)
+        run = {k: a.scene_value(k) for k in RUN_KEYS}
+        wall = float(np.nansum(a.case("wall_s")[a.done]))
+        counts = dict(a.counts)
+    return {"archive": archive.name, "git_commit": prov.get("git_commit", ""), "run": run, "counts": counts,
+            "case_s_total": wall, "phases": phases, "physics_fingerprint": fingerprint(quick_numbers),
+            "points": points}
 
 
-def markdown(rows: list[dict], cost: dict, archive: Path, figs: list[str], fig_rel: str) -> str:
-    lines = ["# Findings: the paper's closing conjecture", "",
-             f"From `{archive.name}` ({cost['cases']} done cases, {cost['case_hours']:.2f} case-hours of wall "
-             "time: divide by the workers for the study's cost on this machine). Written by "
-             "`python3 -m vibrobed.studies.findings`; measurements as in docs/MEASUREMENTS.md, mean ± sem over "
-             "replicas. A difference within 2 combined sem is called inconclusive.", "",
-             "| grid point | " + " | ".join(c.replace("_", " ") for c in COLUMNS) + " |",
-             "|---|" + "---|" * len(COLUMNS)]
-    for r in rows:
-        lines.append(f"| {r['label']} | " + " | ".join(pm(r[c]) for c in COLUMNS) + " |")
-    lines += ["", "## Half 1: the material inside is denser (and cooler) than outside", ""]
-    for r in rows:
-        d, s, v = compare(r["packing_fraction_inside"], r["packing_fraction_outside"])
-        t, ts, tv = compare(r["granular_temperature_inside"], r["granular_temperature_outside"])
-        lines.append(f"- {r['label']}: packing inside − outside {d:+.3g} ± {s:.2g} ({v}); "
-                     f"temperature inside − outside {t:+.3g} ± {ts:.2g} ({tv})")
-    lines += ["", "## Half 2: a smooth tube (no friction) raises the level inside", ""]
-    by_key = {}
-    for r in rows:
-        p = dict(r["point"])
-        walls = p.pop("tube.walls", None)
-        by_key.setdefault(tuple(sorted(p.items())), {})[walls] = r
-    for key, pair in by_key.items():
-        if 0 in pair and 1 in pair:
-            d, s, v = compare(pair[1]["delta_z_mean"], pair[0]["delta_z_mean"])
-            label = ", ".join(f"{k}={val:g}" for k, val in key)
-            lines.append(f"- {label}: Δz smooth − rough {d:+.3g} ± {s:.2g} ({v})")
-    if not any(0 in p and 1 in p for p in by_key.values()):
-        lines.append("- no grid point has both a rough and a smooth tube: inconclusive")
-    lines += [""] + [f"![{f}]({fig_rel}/{f})" for f in figs] + [""]
-    return "\n".join(lines)
+# -- claims ------------------------------------------------------------------
+def _trusted(*points) -> bool:
+    return not any((p["flags"] or 0) & EXCLUDING_FLAGS for p in points)
+
+
+def _entry(at: str, mean, sem, p=None) -> dict:
+    ok = mean is not None and sem is not None and sem > 0
+    return {"at": at, "estimate": mean if ok else math.nan, "se": sem if ok else math.nan,
+            "p": (p if p is not None else z_p(mean, sem)) if ok else math.nan}
+
+
+def _where(p: dict) -> str:
+    return f"D_c {p['dc']:g}, ω {p['omega']:g}"
+
+
+def _pairs(points: list[dict]) -> list[tuple[dict, dict]]:
+    """(rough, smooth) at the same D_c, ω and Γ."""
+    smooth = {(p["dc"], p["omega"], p["gamma"]): p for p in points if p["walls"] == "smooth"}
+    return [(p, smooth[k]) for p in points if p["walls"] == "rough"
+            and (k := (p["dc"], p["omega"], p["gamma"])) in smooth]
+
+
+def _claim(title: str, entries: list[dict], sign: int, excluded: int, meaning: str) -> dict:
+    return {"title": title, "meaning": meaning, "entries": entries, "excluded": excluded, **verdict(entries, sign)}
+
+
+def claims(summary: dict) -> list[dict]:
+    pts = summary["points"]
+    rough = [p for p in pts if p["walls"] == "rough"]
+    out = []
+    ok = [p for p in rough if _trusted(p)]
+    for q, sign, words in (("packing_fraction", +1, "denser"), ("granular_temperature", -1, "cooler (less fluidised)")):
+        out.append(_claim(f"Inside the rough tube the bed is {words} than outside", [
+            _entry(_where(p), p[f"{q}_difference"]["mean"], p[f"{q}_difference"]["sem"], p[f"{q}_difference"]["p"])
+            for p in ok], sign, len(rough) - len(ok), f"{q.replace('_', ' ')} inside − outside, paired per replica"))
+    pairs = _pairs(pts)
+    good = [(r, s) for r, s in pairs if _trusted(r, s)]
+
+    def difference(key_r, key_s=None):
+        return [_entry(_where(r), *_diff(r, s, key_r, key_s or key_r)) for r, s in good]
+
+    out.append(_claim("Friction makes the inside denser: rough tube denser inside than smooth",
+                      difference("packing_fraction_inside"), +1, len(pairs) - len(good),
+                      "packing fraction inside, rough − smooth"))
+    out.append(_claim("Friction keeps the inside from fluidising: rough tube cooler inside than smooth",
+                      difference("granular_temperature_inside"), -1, len(pairs) - len(good),
+                      "granular temperature inside, rough − smooth"))
+    out.append(_claim("Without friction the level inside is higher: Δz smooth − rough > 0",
+                      [_entry(_where(r), *_diff(s, r, "delta_z", "delta_z")) for r, s in good], +1,
+                      len(pairs) - len(good), "Δz smooth − rough"))
+    t = trend(rough, "delta_z", "dc", ("omega",), +1)
+    out.append({"title": "A thinner rough tube has a lower level inside: Δz rises with D_c",
+                "meaning": "slope of Δz against D_c per ω (rough tube)",
+                "entries": [{"at": f"ω {s['at']['omega']:g}", "estimate": s["slope"], "se": s["se"], "p": s["p"]}
+                            for s in t["slices"]],
+                **{k: t[k] for k in ("excluded", "sign", "combined", "combined_se", "combined_p", "agree", "oppose",
+                                     "verdict")}})
+    return out
+
+
+def _diff(a: dict, b: dict, key_a: str, key_b: str) -> tuple:
+    """a[key] − b[key] over independent replica sets: (difference, combined sem)."""
+    def ms(p, key):
+        return (p["delta_z_mean"], p["delta_z_sem"]) if key == "delta_z" else (p[key]["mean"], p[key]["sem"])
+    (ma, sa), (mb, sb) = ms(a, key_a), ms(b, key_b)
+    if None in (ma, sa, mb, sb):
+        return None, None
+    return ma - mb, math.hypot(sa, sb)
+
+
+def mass_balance(summary: dict) -> dict:
+    """The net flux through the mouth per period is zero in a stationary bed (the tube's top is above
+    the surface): the points where it is not, at p < SIGNIFICANCE."""
+    off = [p for p in summary["points"] if (p["mouth_flux_up"]["p"] or 1.0) < SIGNIFICANCE]
+    return {"points": len(summary["points"]), "off": [f"{_where(p)}, {p['walls']}" for p in off]}
+
+
+def conclusion(verdicts: list[dict]) -> str:
+    """One sentence from the verdicts of the links of the chain."""
+    by = {v["title"].split(":")[0]: v["verdict"] for v in verdicts}
+    denser = by.get("Friction makes the inside denser")
+    level = by.get("Without friction the level inside is higher")
+    thinner = by.get("A thinner rough tube has a lower level inside")
+    if denser == "supported" and level == "supported" and thinner == "supported":
+        return "**confirmed** on this grid: every link of the chain holds"
+    if level == "contradicted" or denser == "contradicted":
+        return "**contradicted** on this grid: removing the friction " + (
+            "lowers the level inside" if level == "contradicted" else "does not make the inside less dense")
+    held = [t for t, v in by.items() if v == "supported"]
+    return ("**not confirmed** on this grid: some links hold (" + "; ".join(held) + "), others are "
+            "mixed or inconclusive at these error bars" if held else "**inconclusive** on this grid")
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.findings", description=__doc__.split("\n\n")[0])
-    p.add_argument("archive", type=Path)
-    p.add_argument("--out", type=Path, default=Path("docs/FINDINGS.md"))
-    p.add_argument("--figures", type=Path, default=None, help="figure directory (default: OUT's dir / figures)")
+    p.add_argument("archive", type=Path, nargs="?", help="an archive of campaigns/conjecture.toml")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--docs", type=Path, help="the docs directory (FINDINGS.md, figures/); default docs")
+    where.add_argument("--out", type=Path, help="the markdown file to write instead (figures and numbers go to "
+                       "figures/ beside it)")
+    p.add_argument("--check", action="store_true", help="exit 1 if FINDINGS.md is not what the stored numbers "
+                   "give, or the numbers predate the current physics")
     args = p.parse_args(argv)
-    rows, cost = table(args.archive)
-    fig_dir = args.figures or args.out.parent / "figures"
-    fig_dir.mkdir(parents=True, exist_ok=True)
-    figs = figures(rows, fig_dir)
-    rel = fig_dir.relative_to(args.out.parent) if fig_dir.is_relative_to(args.out.parent) else fig_dir.resolve()
-    args.out.write_text(markdown(rows, cost, args.archive, figs, str(rel)))
-    print(f"wrote {args.out} and {len(figs)} figures in {fig_dir}")
+    from vibrobed.studies.findings_report import FIGURES, draw, render
+
+    out = args.out or (args.docs or Path("docs")) / "FINDINGS.md"
+    figures = out.parent / "figures"
+    numbers = figures / NUMBERS
+    if args.check:
+        if not numbers.exists():
+            print(f"findings are stale: {numbers} is missing", file=sys.stderr)
+            return 1
+        summary = json.loads(numbers.read_text())
+        problems = []
+        if not out.exists() or out.read_text() != render(summary, list(FIGURES)):
+            problems.append(f"{out} differs from what the stored numbers give")
+        problems += [f"figure {figures / n} is missing" for n in FIGURES if not (figures / n).exists()]
+        if summary["physics_fingerprint"] != fingerprint(figures / QUICK_NUMBERS):
+            problems.append("the numbers were produced by other physics (the quick campaign's numbers changed "
+                            "since): run campaigns/conjecture.toml again")
+        for line in problems:
+            print(f"findings are stale: {line}", file=sys.stderr)
+        if not problems:
+            print(f"{out} matches {numbers} and the current physics")
+        return 1 if problems else 0
+    if args.archive is None:
+        p.error("an archive is needed unless --check")
+    summary = summarise(args.archive, figures / QUICK_NUMBERS)
+    figures.mkdir(parents=True, exist_ok=True)
+    numbers.write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    names = draw(summary, figures)
+    out.write_text(render(summary, names))
+    print(f"wrote {out}, {numbers} and {', '.join(names)}")
     return 0
 
 
