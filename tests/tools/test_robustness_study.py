@@ -4,6 +4,8 @@ archive: every section is written, the numbers are the archive's, and a
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from vibrobed import archive as va
 from vibrobed.studies import robustness
@@ -35,3 +37,22 @@ def test_robustness_page_from_an_archive(campaign_archive, tmp_path):
 def test_robustness_refuses_a_missing_archive(tmp_path, capsys):
     assert robustness.main([str(tmp_path / "nope.h5"), "--doc", str(tmp_path / "R.md")]) == 2
     assert "nope.h5" in capsys.readouterr().err
+
+
+def test_robustness_numbers_round_trip(campaign_archive, tmp_path):
+    """The page written from an archive is the page rendered from its stored numbers (--check passes),
+    and a changed number makes --check fail."""
+    doc, figures = tmp_path / "ROBUSTNESS.md", tmp_path / "figures"
+    assert robustness.main([str(campaign_archive), "--doc", str(doc), "--figures", str(figures)]) == 0
+    assert robustness.main(["--check", "--doc", str(doc), "--figures", str(figures)]) == 0
+    numbers = figures / robustness.NUMBERS
+    data = numbers.read_text()
+    numbers.write_text(data.replace('"n_failed": 0', '"n_failed": 1', 1))
+    assert robustness.main(["--check", "--doc", str(doc), "--figures", str(figures)]) == 1
+
+
+def test_shipped_robustness_page_is_current():
+    """docs/ROBUSTNESS.md is what docs/figures/robustness.json gives, measured with today's physics
+    (the fingerprint of the quick campaign's numbers, which readme_figures_current keeps current)."""
+    docs = Path(__file__).resolve().parents[2] / "docs"
+    assert robustness.main(["--check", "--doc", str(docs / "ROBUSTNESS.md"), "--figures", str(docs / "figures")]) == 0

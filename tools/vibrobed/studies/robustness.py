@@ -13,6 +13,7 @@ docs/STATISTICS.md 6; the stiffness mapping is docs/MODEL.md §2.1.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -20,8 +21,9 @@ from pathlib import Path
 
 from .. import archive as va
 from . import robustness_figures as figs
-from .robustness_data import (CC_REST, CV_REST, Group, best_throughput, load, paper_case_steps, paper_grid_cost, points,
-                              scales, trends, verdict)
+from .verdicts import fingerprint
+from .robustness_data import (CC_REST, CV_REST, PAPER_PERIODS, Group, best_throughput, load, paper_case_steps,
+                              paper_grid_cost, points, scales, to_json, from_json, trends, verdict)
 
 # A referee's thresholds for "granular" (docs/ROBUSTNESS.md §3), stated in the text.
 MAX_OVERLAP_FRACTION = 0.10  # largest grain–grain (centre–centre) overlap / contact distance
@@ -157,7 +159,8 @@ def cost_section(groups: list[Group]) -> list[str]:
            "running paper campaign, other builds; the workers' share varied several-fold), so wall times of "
            "this study's cases are not a measure; the table uses the steps, which are exact, and the best "
            "window throughput measured at each s. The paper grid is `campaigns/maeno1995.toml`: 27 points × "
-           "tube / no tube, the shipped preparation, 80 periods, 8–16 adaptive replicas, 1000 sub-particles.", ""]
+           f"tube / no tube, the shipped preparation, {PAPER_PERIODS} periods, 8–16 adaptive replicas, 1000 "
+           "sub-particles.", ""]
     rows = []
     for s in scales(groups):
         rate = best_throughput(groups, s)
@@ -175,14 +178,17 @@ def cost_section(groups: list[Group]) -> list[str]:
     return out
 
 
-def write(paths: list[str], doc: Path, fig_dir: Path) -> None:
-    groups, runs = load(paths)
-    fig_dir.mkdir(parents=True, exist_ok=True)
-    rel = os.path.relpath(fig_dir, doc.parent)
-    pictures = [figs.observables(groups, fig_dir), figs.limits(groups, fig_dir), figs.cost(groups, fig_dir)]
+FIGURES = ("robustness_observables.png", "robustness_limits.png", "robustness_cost.png")
+NUMBERS = "robustness.json"
+QUICK_NUMBERS = "quick_aggregates.json"
+
+
+def render(groups: list[Group], runs: list[dict], rel: str, notes: str) -> str:
+    """The page from the study's numbers alone (docs/figures/robustness.json) and the hand-written notes."""
     lines = ["# Robustness: stiffness, the noise floor of I, and the model's limits", "",
              "<!-- Written by `python3 -m vibrobed.studies.robustness` (tools/vibrobed/studies/robustness.py) from "
-             "the archives named below; rerun it rather than editing the numbers. -->", "",
+             f"the archives named below, through docs/figures/{NUMBERS}; the test robustness_current compares "
+             "the two. Rerun it rather than editing the numbers. -->", "",
              "The paper's grains are very soft (k/m = 600 for grains 6 across): centre discs sink deep into wall "
              "discs, a few grains fold, and grains would leave through the side walls without the containment "
              "backstops. `contact.stiffness_scale` = s multiplies every stiffness by s and every dashpot by √s "
@@ -192,30 +198,74 @@ def write(paths: list[str], doc: Path, fig_dir: Path) -> None:
     run_lines, _ = what_was_run(runs, groups)
     lines += run_lines
     lines += noise_section(groups)
-    lines += [f"![observables]({rel}/{pictures[0].name})", ""]
+    lines += [f"![observables]({rel}/{FIGURES[0]})", ""]
     lines += trends_section(groups)
     lines += limits_section(groups)
-    lines += [f"![limits]({rel}/{pictures[1].name})", ""]
+    lines += [f"![limits]({rel}/{FIGURES[1]})", ""]
     lines += cost_section(groups)
-    lines += [f"![cost]({rel}/{pictures[2].name})", ""]
+    lines += [f"![cost]({rel}/{FIGURES[2]})", ""]
+    if notes:
+        lines += [notes.rstrip(), ""]
+    return "\n".join(lines)
+
+
+def _notes(doc: Path) -> str:
     notes = doc.parent / "robustness_notes.md"
-    if notes.exists():
-        lines += [notes.read_text().rstrip(), ""]
-    doc.write_text("\n".join(lines))
+    return notes.read_text() if notes.exists() else ""
+
+
+def write(paths: list[str], doc: Path, fig_dir: Path) -> None:
+    groups, runs = load(paths)
+    runs = [dict(r, path=os.path.basename(r["path"])) for r in runs]
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    data = to_json(groups, runs)
+    data["physics_fingerprint"] = fingerprint(fig_dir / QUICK_NUMBERS)
+    (fig_dir / NUMBERS).write_text(json.dumps(data, indent=None, allow_nan=False) + "\n")
+    pictures = [figs.observables(groups, fig_dir), figs.limits(groups, fig_dir), figs.cost(groups, fig_dir)]
+    assert tuple(p.name for p in pictures) == FIGURES
+    doc.write_text(render(groups, runs, os.path.relpath(fig_dir, doc.parent), _notes(doc)))
+
+
+def check(doc: Path, fig_dir: Path) -> int:
+    """0 when the page is what its stored numbers give and they were measured with today's physics."""
+    numbers = fig_dir / NUMBERS
+    if not numbers.exists():
+        print(f"robustness page is stale: {numbers} is missing", file=sys.stderr)
+        return 1
+    data = json.loads(numbers.read_text())
+    groups, runs = from_json(data)
+    problems = []
+    if not doc.exists() or doc.read_text() != render(groups, runs, os.path.relpath(fig_dir, doc.parent), _notes(doc)):
+        problems.append(f"{doc} differs from what {numbers} gives")
+    problems += [f"figure {fig_dir / n} is missing" for n in FIGURES if not (fig_dir / n).exists()]
+    if data.get("physics_fingerprint") != fingerprint(fig_dir / QUICK_NUMBERS):
+        problems.append("the numbers were produced by other physics (the quick campaign's numbers changed since): "
+                        "run the stiffness campaign again")
+    for line in problems:
+        print(f"robustness page is stale: {line}", file=sys.stderr)
+    if not problems:
+        print(f"{doc} matches {numbers} and the current physics")
+    return 1 if problems else 0
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.robustness", description=__doc__.split("\n\n")[0])
-    p.add_argument("archives", nargs="+", help="archives of campaigns/stiffness*.toml")
+    p.add_argument("archives", nargs="*", help="archives of campaigns/stiffness*.toml")
     p.add_argument("--doc", type=Path, default=Path("docs/ROBUSTNESS.md"), help="the page to write")
     p.add_argument("--figures", type=Path, default=Path("docs/figures"), help="the figure directory")
+    p.add_argument("--check", action="store_true", help="exit 1 if the page is not what the stored numbers give, "
+                   "or the numbers predate the current physics")
     args = p.parse_args(argv)
+    if args.check:
+        return check(args.doc, args.figures)
+    if not args.archives:
+        p.error("archives are needed unless --check")
     try:
         write(args.archives, args.doc, args.figures)
     except va.ArchiveError as e:
         print(f"robustness: {e}", file=sys.stderr)
         return 2
-    print(f"wrote {args.doc} and its figures in {args.figures}")
+    print(f"wrote {args.doc}, {args.figures / NUMBERS} and its figures in {args.figures}")
     return 0
 
 

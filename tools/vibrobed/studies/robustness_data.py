@@ -194,15 +194,18 @@ def best_throughput(groups: list[Group], s: float) -> float:
     return max(v) if v else math.nan
 
 
+PAPER_PERIODS = 140  # run.periods of campaigns/scenes/maeno1995.toml
+
+
 def paper_case_steps(s: float, omega: float = 3.0) -> int:
     """Steps of one case of campaigns/maeno1995.toml at s: 60 time units of settling, a 20-period
-    pre-shake at ω 3 and 80 periods at ω, with the scene's run.dt = 1e-3 divided by √s."""
+    pre-shake at ω 3 and PAPER_PERIODS periods at ω, with the scene's run.dt = 1e-3 divided by √s."""
     dt = 1e-3 / math.sqrt(s)
 
     def steps_per_period(w: float) -> int:
         return round(2 * math.pi / w / dt)
 
-    return round(60.0 / dt) + 20 * steps_per_period(3.0) + 80 * steps_per_period(omega)
+    return round(60.0 / dt) + 20 * steps_per_period(3.0) + PAPER_PERIODS * steps_per_period(omega)
 
 
 def paper_grid_cost(groups: list[Group], s: float, replicas: int, sub_particles: int = 1000) -> float:
@@ -211,3 +214,25 @@ def paper_grid_cost(groups: list[Group], s: float, replicas: int, sub_particles:
     rate = best_throughput(groups, s)
     steps = sum(paper_case_steps(s, omega) for omega in (3.0, 4.0, 5.0)) * 3 * 3 * 2 * replicas
     return steps * sub_particles / rate
+
+
+def to_json(groups: list[Group], runs: list[dict]) -> dict:
+    """The numbers the page is written from (NaN as null), for docs/figures/robustness.json."""
+    def values(v):
+        return [float(x) if math.isfinite(x) else None for x in np.asarray(v, dtype=float)]
+
+    def plain(x):
+        return float(x) if isinstance(x, (float, np.floating)) and math.isfinite(x) else (
+            None if isinstance(x, (float, np.floating)) else x)
+
+    return {"runs": [{k: plain(v) for k, v in r.items()} for r in runs],
+            "groups": [{"gamma": g.gamma, "omega": g.omega, "dc": g.dc, "s": g.s, "n_requested": g.n_requested,
+                        "n_failed": g.n_failed, "cols": {k: values(v) for k, v in g.cols.items()}} for g in groups]}
+
+
+def from_json(data: dict) -> tuple[list[Group], list[dict]]:
+    groups = [Group(d["gamma"], d["omega"], d["dc"], d["s"], d["n_requested"], d["n_failed"],
+                    {k: np.array([math.nan if x is None else x for x in v], dtype=float) for k, v in d["cols"].items()})
+              for d in data["groups"]]
+    runs = [{k: (math.nan if v is None else v) for k, v in r.items()} for r in data["runs"]]
+    return groups, runs
