@@ -54,6 +54,7 @@ CASE_DRIFT_CHANCE = 2 * 0.0026998  # two-sided P(|z| > 3), for delta z and for I
 POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "done", "failed", "requested",
               "nonstationary", "delta_z_halves_p", "I_halves_p", "memory_slope", "memory_slope_se", "memory_p",
               "flags")
+FLOOR_KEYS = ("I_noise_floor_mean", "I_excess_mean", "I_excess_sem")  # schema 3 (docs/STATISTICS.md §6)
 
 
 def _finite(v):
@@ -72,6 +73,7 @@ def summarise(archive: Path, quick_numbers: Path) -> dict:
             point = {"gamma": float(row["drive.gamma"]), "omega": float(row["drive.omega"]),
                      "dc": float(row["tube.dc"]), "tube": tube}
             point.update({k: _finite(row[k]) for k in POINT_KEYS})
+            point.update({k: _finite(row[k]) if k in row else None for k in FLOOR_KEYS})
             point.update({k: int(point[k]) for k in INT_KEYS if point[k] is not None})
             decisions = a.adaptive_decisions()
             point["decision"] = decisions[g]["decision"] if decisions and decisions[g] else None
@@ -141,6 +143,8 @@ CLAIMS = (  # (title, value, along, fixed, paper's sign, which points)
     ("Δz increases with the tube diameter D_c (at fixed Γ, ω)", "delta_z", "dc", ("gamma", "omega"), +1, "tube"),
     ("Δz decreases as ω increases (at fixed Γ, D_c)", "delta_z", "omega", ("gamma", "dc"), -1, "tube"),
     ("Convection I weakens as ω increases (at fixed Γ, D_c)", "I", "omega", ("gamma", "dc"), -1, "tube"),
+    ("Convection above its noise floor, I − floor, weakens as ω increases", "I_excess", "omega", ("gamma", "dc"),
+     -1, "tube"),
     ("The tube's own effect, Δz minus its control, increases with D_c", "delta_z", "dc", ("gamma", "omega"), +1,
      "effect"),
     ("The tube's own effect decreases as ω increases", "delta_z", "omega", ("gamma", "dc"), -1, "effect"),
@@ -151,12 +155,26 @@ def claims(summary: dict) -> list[dict]:
     tube = [p for p in summary["points"] if p["tube"]]
     effect = tube_effect(summary["points"])
     out = []
+    has_floor = any(p.get("I_excess_mean") is not None for p in tube)
     for title, value, along, fixed, sign, which in CLAIMS:
+        if value == "I_excess" and not has_floor:
+            continue  # an archive before schema 3 has no noise floor
         pts = tube if which == "tube" else effect
         if which == "effect":
             pts = [dict(p, I_mean=None, I_sem=None) for p in pts]
-        out.append({"title": title, **trend(pts, value, along, fixed, sign)})
+        v = {"title": title, **trend(pts, value, along, fixed, sign)}
+        if value == "I_excess" and floor_biased(tube):
+            v["verdict"] = "not testable"  # the null itself is off: no trend of I − floor means anything
+        out.append(v)
     return out
+
+
+def floor_biased(points: list[dict]) -> bool:
+    """The noise floor fails its own check: an unbiased floor leaves I − floor < −2 sem at about 2 % of the
+    points by chance; more than 5 % of them (and more than one) means the floor is too high."""
+    below = [p for p in points if p.get("I_excess_mean") is not None and p.get("I_excess_sem")
+             and p["I_excess_mean"] < -2 * p["I_excess_sem"]]
+    return len(below) > max(1, 0.05 * len(points))
 
 
 # -- numbers -> figures and text -------------------------------------------------
@@ -242,7 +260,9 @@ def _in_words(v: dict) -> str:
     text = {"supported": "holds",
             "contradicted": "does not hold: the data show the opposite",
             "mixed": f"depends on where one looks{lean}",
-            "inconclusive": "cannot be decided from these error bars"}[v["verdict"]]
+            "inconclusive": "cannot be decided from these error bars",
+            "not testable": "cannot be tested with this noise floor: I lies more than 2 sem below its own floor at "
+                            "more points than chance allows, so the floor is biased high (see below)"}[v["verdict"]]
     return (f"*{v['title']}* {text}: {combined} over {n} slices; {v['agree']} of them agree with the paper "
             f"and {v['oppose']} oppose it on their own (p < {SIGNIFICANCE}).")
 
@@ -283,6 +303,34 @@ def _follow_up(summary: dict) -> list[str]:
           "Where the longer window clears the flags and moves Δz, the shipped window is too short there, and "
           "the verdicts above, which leave the flagged points out, are the ones to quote."]
     return L
+
+
+def _case_drift_reading(summary: dict, done: int) -> str:
+    """What it means when single replicas fail the drift test far more often than chance."""
+    drift = sum(n for name, n in summary["case_flags"].items() if name.endswith("drift"))
+    if drift <= 3 * max(1.0, CASE_DRIFT_CHANCE * done):
+        return ""
+    return (f" The {drift} drift flags are far more than chance: single beds wander on times comparable to half "
+            "the window, longer than the per-case sem (§1.1) can see from one window. That is why every error "
+            "bar below is the spread over independent replicas (§2), which such wandering enters in full, and "
+            "why the grid point's own halves test, over its replicas, is the one that decides.")
+
+
+def _above_floor(p: dict) -> bool:
+    m, s = p.get("I_excess_mean"), p.get("I_excess_sem")
+    return m is not None and s is not None and m > 2 * s
+
+
+def _below_floor(p: dict) -> bool:
+    m, s = p.get("I_excess_mean"), p.get("I_excess_sem")
+    return m is not None and s is not None and m < -2 * s
+
+
+def _excess(p: dict) -> str:
+    if p.get("I_excess_mean") is None:
+        return "–"
+    return (f"{pm(p['I_excess_mean'], p['I_excess_sem'], 0)} ({p['I_noise_floor_mean']:.0f})"
+            + ("*" if _above_floor(p) else ""))
 
 
 def _where(p: dict) -> str:
@@ -341,7 +389,7 @@ def render(summary: dict, figure_names: list[str]) -> str:
           + (", ".join(f"{name} {n}" for name, n in sorted(summary["case_flags"].items())) or "none")
           + f". By chance alone the per-case drift test (halves more than 3 sems apart, Δz and I) would flag "
           f"about {CASE_DRIFT_CHANCE * done:.1f}; late_transient and few_samples say the window is short for "
-          "that replica's correlation time, not that it drifts.",
+          "that replica's correlation time, not that it drifts." + _case_drift_reading(summary, done),
           f"- Grid points, by flag (§2; a point can carry several): " + _grid_flags(pts)
           + f". By chance alone the halves test (Δz or I, p < {SIGNIFICANCE}) would flag about "
           f"{2 * SIGNIFICANCE * len(pts):.1f} of the {len(pts)} points, and the memory test about "
@@ -364,9 +412,9 @@ def render(summary: dict, figure_names: list[str]) -> str:
           "mean. Flags: F failures > 10 %, D drift between halves, M preparation memory, T sem target missed, "
           "R fewer than 3 replicas, X physics overridden. `non-st.` counts replicas with a per-case "
           "stationarity flag.", "",
-          "| Γ | ω | D_c | Δz tube | Δz no tube | tube effect | I tube | I no tube | replicas | non-st. | "
-          "memory slope (p) | flags |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| Γ | ω | D_c | Δz tube | Δz no tube | tube effect | I tube | I − floor (floor) | I no tube | replicas | "
+          "non-st. | memory slope (p) | flags |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in tube:
         key = (p["gamma"], p["omega"], p["dc"])
         ctl, eff = control.get(key), effect.get(key)
@@ -374,7 +422,8 @@ def render(summary: dict, figure_names: list[str]) -> str:
         L.append(f"| {p['gamma']:g} | {p['omega']:g} | {p['dc']:g} | {pm(p['delta_z_mean'], p['delta_z_sem'])} | "
                  f"{pm(ctl['delta_z_mean'], ctl['delta_z_sem']) if ctl else '–'} | "
                  f"{pm(eff['delta_z_mean'], eff['delta_z_sem']) if eff else '–'} | "
-                 f"{pm(p['I_mean'], p['I_sem'], 0)} | {pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
+                 f"{pm(p['I_mean'], p['I_sem'], 0)} | {_excess(p)} | "
+                 f"{pm(ctl['I_mean'], ctl['I_sem'], 0) if ctl else '–'} | "
                  f"{p['done']}+{p['failed']}f | {p['nonstationary']} | "
                  f"{pm(p['memory_slope'], p['memory_slope_se'])} ({pval(p['memory_p'])}) | {flags or '–'} |")
     L += _follow_up(summary)
@@ -385,11 +434,17 @@ def render(summary: dict, figure_names: list[str]) -> str:
         L += [f"- {f['grid']}, replica {f['replica']}: {f['reason']}" for f in summary["failures"]]
     L += ["", "## What this does not settle", "",
           "- I counts net crossings of cell faces and is biased upwards by diffusive back-and-forth crossings. "
-          "This archive predates the noise-floor columns (schema 3, docs/STATISTICS.md §6), so I is not "
-          "corrected here. The reduced stiffness study (docs/ROBUSTNESS.md, 2 replicas) finds I at the paper's "
-          "stiffness within its estimated floor at ω 3 and below it at ω 5, where the floor estimate is biased "
-          "high: whether the fall of I with ω is convection or noise is open until the campaign is rerun with "
-          "the noise floor and that estimate is settled.",
+          + ("This archive predates the noise-floor columns (schema 3, docs/STATISTICS.md §6), so I is not "
+             "corrected here. " if not any(p.get("I_excess_mean") is not None for p in pts) else
+             f"I − floor above subtracts the estimated floor (docs/STATISTICS.md §6): it is above 2 sem at "
+             f"{sum(1 for p in tube if _above_floor(p))} of the {len(tube)} tube points and below −2 sem at "
+             f"{sum(1 for p in tube if _below_floor(p))}. ")
+          + "The floor estimate assumes the nets of two-period blocks are independent. Grains that cross a face "
+          "and come back some periods later make them anti-correlated, the more blocks the window holds the "
+          "more of that the estimate misses, and the floor comes out high; a negative I − floor therefore "
+          "means convection at or below the noise, not a negative flow. A point marked * is above its floor "
+          "even so; elsewhere this campaign cannot tell convection from noise, and whether the fall of I with "
+          "ω is a fall of convection is open until the floor accounts for correlations between blocks.",
           "- The model's springs are soft (docs/MODEL.md); whether these trends survive stiffer grains is a "
           "separate study.",
           "- The campaign is deterministic: rerunning it with the same code gives these numbers bit for bit; "
