@@ -79,3 +79,23 @@ def test_shipped_results_match_their_numbers_and_the_current_physics():
     p = subprocess.run([sys.executable, "-m", "vibrobed.studies.paper_results", "--docs", str(ROOT / "docs"),
                         "--check"], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0, p.stderr
+
+
+def test_a_floor_that_fails_its_own_check_makes_the_excess_trend_not_testable():
+    """I − floor below −2 sem at most points cannot happen with an unbiased floor: its trend gets no verdict;
+    one such point in 27 (chance) leaves the verdict to the data."""
+    def points(below):
+        pts = grid(lambda g, w, d: 0.0)
+        for k, p in enumerate(pts):
+            p.update(I_mean=1000.0 / p["omega"], I_sem=10.0, I_noise_floor_mean=1000.0 / p["omega"],
+                     I_excess_mean=-100.0 if k in below else 50.0 * (5.0 - p["omega"]), I_excess_sem=20.0)
+        return {"points": pts}
+
+    def excess(summary):
+        return next(c for c in pr.claims(summary) if "noise floor" in c["title"])
+
+    assert pr.floor_biased(points(range(20))["points"]) and excess(points(range(20)))["verdict"] == "not testable"
+    chance = points([6])  # Γ 5, ω 5, D_c 18: below its floor, and on the trend's side
+    assert not pr.floor_biased(chance["points"])
+    assert excess(chance)["verdict"] == "supported"  # I − floor falls with ω by 50 per unit
+    assert "I_excess" not in str([c["title"] for c in pr.claims({"points": grid(lambda g, w, d: 0.0)})])
