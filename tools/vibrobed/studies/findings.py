@@ -36,10 +36,10 @@ except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
 from vibrobed.archive import open_archive, student_two_sided_p
-from vibrobed.studies.verdicts import EXCLUDING_FLAGS, SIGNIFICANCE, fingerprint, trend, verdict, z_p
+from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, QUICK_NUMBERS, SIGNIFICANCE, check_current, fingerprint,
+                                       trend, verdict, z_p)
 
 NUMBERS = "findings.json"
-QUICK_NUMBERS = "quick_aggregates.json"
 QUANTITIES = ("packing_fraction", "granular_temperature", "pressure")
 CASE_KEYS = tuple(f"{q}_{r}" for q in QUANTITIES for r in ("inside", "outside")) + (
     "tube_force_z_inner", "tube_force_z_outer", "tube_force_z_end", "tube_force_n_inner", "mouth_flux_up", "I")
@@ -220,18 +220,8 @@ def main(argv=None) -> int:
             print(f"findings are stale: {numbers} is missing", file=sys.stderr)
             return 1
         summary = json.loads(numbers.read_text())
-        problems = []
-        if not out.exists() or out.read_text() != render(summary, list(FIGURES)):
-            problems.append(f"{out} differs from what the stored numbers give")
-        problems += [f"figure {figures / n} is missing" for n in FIGURES if not (figures / n).exists()]
-        if summary["physics_fingerprint"] != fingerprint(figures / QUICK_NUMBERS):
-            problems.append("the numbers were produced by other physics (the quick campaign's numbers changed "
-                            "since): run campaigns/conjecture.toml again")
-        for line in problems:
-            print(f"findings are stale: {line}", file=sys.stderr)
-        if not problems:
-            print(f"{out} matches {numbers} and the current physics")
-        return 1 if problems else 0
+        return check_current("FINDINGS.md", out, render(summary, list(FIGURES)), figures, FIGURES,
+                             summary["physics_fingerprint"], "run campaigns/conjecture.toml again")
     if args.archive is None:
         p.error("an archive is needed unless --check")
     summary = summarise(args.archive, figures / QUICK_NUMBERS)

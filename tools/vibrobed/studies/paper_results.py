@@ -42,13 +42,12 @@ except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
 from vibrobed.archive import AGGREGATE_FLAGS, open_archive
-from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, SIGNIFICANCE, fingerprint, letters, pm, pval,
-                                       trend)
+from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, QUICK_NUMBERS, SIGNIFICANCE, check_current, fingerprint,
+                                       letters, pm, pval, trend)
 
 NUMBERS = "paper_results.json"
 RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
             "run.transient_periods", "run.dt", "grains.count")
-QUICK_NUMBERS = "quick_aggregates.json"
 INT_KEYS = ("delta_z_n", "done", "failed", "requested", "nonstationary", "flags")
 CASE_DRIFT_CHANCE = 2 * 0.0026998  # two-sided P(|z| > 3), for delta z and for I
 POINT_KEYS = ("delta_z_mean", "delta_z_sem", "delta_z_n", "I_mean", "I_sem", "done", "failed", "requested",
@@ -466,20 +465,10 @@ def main(argv=None) -> int:
     numbers = figures / NUMBERS
     if args.check:
         summary = json.loads(numbers.read_text())
-        names = [n for n in ("paper_delta_z.png", "paper_flow.png") if (figures / n).exists()]
-        problems = []
-        if (args.docs / "RESULTS.md").read_text() != render(summary, names):
-            problems.append("docs/RESULTS.md differs from what the stored numbers give")
-        if len(names) < 2:
-            problems.append("a figure is missing")
-        if summary["physics_fingerprint"] != fingerprint(figures / QUICK_NUMBERS):
-            problems.append(f"the numbers were produced by other physics (the quick campaign's numbers changed "
-                            f"since): run the paper campaign again")
-        for line in problems:
-            print(f"paper results are stale: {line}", file=sys.stderr)
-        if not problems:
-            print(f"docs/RESULTS.md matches {numbers} and the current physics")
-        return 1 if problems else 0
+        names = ["paper_delta_z.png", "paper_flow.png"]
+        return check_current("RESULTS.md", args.docs / "RESULTS.md", render(summary, names), figures,
+                             names, summary["physics_fingerprint"],
+                             "run the paper campaign again")
     if args.archive is None:
         p.error("an archive is needed unless --check")
     summary = summarise(args.archive, figures / QUICK_NUMBERS)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .. import archive as va
 from . import robustness_figures as figs
-from .verdicts import fingerprint
+from .verdicts import QUICK_NUMBERS, check_current, fingerprint
 from .robustness_data import (CC_REST, CV_REST, PAPER_PERIODS, Group, best_throughput, load, paper_case_steps,
                               paper_grid_cost, points, scales, to_json, from_json, trends, verdict)
 
@@ -180,7 +180,6 @@ def cost_section(groups: list[Group]) -> list[str]:
 
 FIGURES = ("robustness_observables.png", "robustness_limits.png", "robustness_cost.png")
 NUMBERS = "robustness.json"
-QUICK_NUMBERS = "quick_aggregates.json"
 
 
 def render(groups: list[Group], runs: list[dict], rel: str, notes: str) -> str:
@@ -234,18 +233,8 @@ def check(doc: Path, fig_dir: Path) -> int:
         return 1
     data = json.loads(numbers.read_text())
     groups, runs = from_json(data)
-    problems = []
-    if not doc.exists() or doc.read_text() != render(groups, runs, os.path.relpath(fig_dir, doc.parent), _notes(doc)):
-        problems.append(f"{doc} differs from what {numbers} gives")
-    problems += [f"figure {fig_dir / n} is missing" for n in FIGURES if not (fig_dir / n).exists()]
-    if data.get("physics_fingerprint") != fingerprint(fig_dir / QUICK_NUMBERS):
-        problems.append("the numbers were produced by other physics (the quick campaign's numbers changed since): "
-                        "run the stiffness campaign again")
-    for line in problems:
-        print(f"robustness page is stale: {line}", file=sys.stderr)
-    if not problems:
-        print(f"{doc} matches {numbers} and the current physics")
-    return 1 if problems else 0
+    return check_current("ROBUSTNESS.md", doc, render(groups, runs, os.path.relpath(fig_dir, doc.parent), _notes(doc)),
+                         fig_dir, FIGURES, data.get("physics_fingerprint", ""), "run the stiffness campaign again")
 
 
 def main(argv=None) -> int:

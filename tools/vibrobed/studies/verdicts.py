@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -111,3 +112,24 @@ def pval(p) -> str:
 def letters(flags) -> str:
     """The one-letter codes of a grid point's flags (vibrobed.schema.AGGREGATE_FLAGS), e.g. "DT"."""
     return "".join(letter for bit, _, letter, _ in AGGREGATE_FLAGS if (flags or 0) & bit)
+
+
+QUICK_NUMBERS = "quick_aggregates.json"  # the quick campaign's numbers, kept current by readme_figures_current
+
+
+def check_current(what: str, doc: Path, expected: str, figures: Path, names, stored_fingerprint: str,
+                  rerun: str) -> int:
+    """0 when `doc` reads `expected` (rendered from its stored numbers), every figure exists and the numbers
+    were measured with today's physics (the fingerprint of QUICK_NUMBERS); else 1, one line per problem."""
+    problems = []
+    if not doc.exists() or doc.read_text() != expected:
+        problems.append(f"{doc} differs from what the stored numbers give")
+    problems += [f"figure {figures / n} is missing" for n in names if not (figures / n).exists()]
+    if stored_fingerprint != fingerprint(figures / QUICK_NUMBERS):
+        problems.append(f"the numbers were produced by other physics (the quick campaign's numbers changed "
+                        f"since): {rerun}")
+    for line in problems:
+        print(f"{what} is stale: {line}", file=sys.stderr)
+    if not problems:
+        print(f"{doc} matches its stored numbers and the current physics")
+    return 1 if problems else 0
