@@ -1,8 +1,14 @@
 #include "json_summary.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <variant>
 
+#include "vibrobed/archive/bound_columns.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
 #include "vibrobed/core/state_hash.hpp"
 
@@ -21,14 +27,42 @@ nlohmann::ordered_json StationarityFlagNames(std::uint32_t flags) {
   return names;
 }
 
+namespace {
+
+using J = nlohmann::ordered_json;
+
+// A bound result column's value: a number (null for NaN), the state hash (the one
+// unsigned column) in hex, a labelled row as an object of its entries.
+J ColumnJson(const archive::ResultColumn& c, const CaseResult& r) {
+  return std::visit(
+      [&](auto get) -> J {
+        const auto v = get(r);
+        using V = std::remove_const_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::span<const double>>) {
+          J row = J::object();
+          for (std::size_t k = 0; k < c.labels.size() && k < v.size(); ++k) row[std::string(c.labels[k])] = JsonNumber(v[k]);
+          return row;
+        } else if constexpr (std::is_same_v<V, double>) {
+          return JsonNumber(v);
+        } else if constexpr (std::is_same_v<V, std::uint64_t>) {
+          return HashToHex(v);
+        } else {
+          return v;
+        }
+      },
+      c.field);
+}
+
+// The result columns of one summary group, keyed by their names in the archive.
+void AddColumns(J& j, archive::SummaryGroup group, const CaseResult& r) {
+  for (const archive::ResultColumn& c : archive::ResultColumns()) {
+    if (c.summary == group) j[std::string(archive::ColumnKey(c.name))] = ColumnJson(c, r);
+  }
+}
+
+}  // namespace
+
 std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const std::vector<std::string>& overrides) {
-  using J = nlohmann::ordered_json;
-  const CaseMonitors& m = r.monitors;
-  J overlap = J::object();
-  constexpr const char* kNames[] = {"c_c", "c_r", "r_r", "c_v", "r_v", "plate"};
-  for (int k = 0; k < kPairClassCount; ++k) overlap[kNames[k]] = JsonNumber(m.max_overlap[k]);
-  J profile = J::object();
-  for (int k = 0; k < static_cast<int>(Phase::kCount); ++k) profile[kPhaseNames[k]] = JsonNumber(r.profile.seconds[k]);
   J j;
   j["scene"] = scene.name;
   // The parameters the case ran with: every --set as given, and the key physics values.
@@ -69,55 +103,22 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
         {"preshake_omega", JsonNumber(scene.init.preshake_omega)}}}};
   j["status"] = StatusName(r.status);
   j["reason"] = r.reason;
-  j["fail_step"] = r.fail_step;
-  j["steps"] = r.steps;
-  j["settle_steps"] = r.settle_steps;
-  j["dt"] = JsonNumber(r.dt);
-  j["wall_s"] = JsonNumber(r.wall_s);
-  j["timed_wall_s"] = JsonNumber(r.timed_wall_s);
-  j["sub_particle_steps_per_s"] = JsonNumber(r.sub_particle_steps_per_s);
+  AddColumns(j, archive::SummaryGroup::kRun, r);
   j["sub_particles"] = scene.grains.count * (scene.grains.shape == GrainShape::kPoeschel ? 5 : 1);
   j["seed"] = r.seed;
-  j["state_hash"] = HashToHex(r.state_hash);
-  j["final_kinetic_energy"] = JsonNumber(r.final_kinetic_energy);
-  j["delta_z_mean"] = JsonNumber(r.delta_z_mean);
-  j["delta_z_sem"] = JsonNumber(r.delta_z_sem);
-  j["delta_z_inefficiency"] = JsonNumber(r.delta_z_inefficiency);
-  j["delta_z_drift_z"] = JsonNumber(r.delta_z_drift_z);
-  j["delta_z_transient"] = r.delta_z_transient;
-  j["initial_delta_z"] = JsonNumber(r.initial_delta_z);
-  j["z_outside_mean"] = JsonNumber(r.z_outside_mean);
-  j["I"] = JsonNumber(r.I);
-  j["I_per_period"] = JsonNumber(r.I_per_period);
-  j["I_period_sem"] = JsonNumber(r.I_period_sem);
-  j["I_period_inefficiency"] = JsonNumber(r.I_period_inefficiency);
-  j["I_period_drift_z"] = JsonNumber(r.I_period_drift_z);
-  j["I_period_transient"] = r.I_period_transient;
-  j["window_periods"] = r.window_periods;
+  AddColumns(j, archive::SummaryGroup::kMeasures, r);
   // I against its noise floor (docs/STATISTICS.md 6): the excess and its significance in
   // units of the floor's spread (the sem of I - floor of this one case).
-  j["I_noise_floor"] = JsonNumber(r.I_noise_floor);
-  j["I_noise_sd"] = JsonNumber(r.I_noise_sd);
-  j["I_noise_walk"] = JsonNumber(r.I_noise_walk);
   j["I_excess"] = JsonNumber(r.I - r.I_noise_floor);
   j["I_excess_sem"] = JsonNumber(r.I_noise_sd);
   j["I_ratio"] = JsonNumber(r.I_noise_floor > 0 ? r.I / r.I_noise_floor : std::nan(""));
   j["stationarity"] = {{"delta_z", StationarityFlagNames(r.stationarity_flags & 0xffu)},
                        {"I_period", StationarityFlagNames(r.stationarity_flags >> kIFlagShift)},
                        {"stationary", r.stationarity_flags == 0}};
-  j["monitors"] = {{"max_overlap", overlap},
-                   {"max_spring_strain", JsonNumber(m.max_spring_strain)},
-                   {"containment_activations", m.containment_activations},
-                   {"max_grains_outside", m.max_grains_outside},
-                   {"max_tunnelling", m.max_tunnelling},
-                   {"mean_tunnelling", JsonNumber(m.mean_tunnelling)},
-                   {"max_below_bottom", m.max_below_bottom},
-                   {"max_folded_grains", m.max_folded_grains},
-                   {"folded_fraction", JsonNumber(m.folded_fraction)},
-                   {"containment_per_period", JsonNumber(m.containment_per_period)},
-                   {"energy_residual", JsonNumber(m.energy_residual)},
-                   {"neighbour_builds", m.neighbour_builds}};
-  j["profile_s"] = profile;
+  J monitors = J::object();
+  AddColumns(monitors, archive::SummaryGroup::kMonitors, r);
+  j["monitors"] = monitors;
+  AddColumns(j, archive::SummaryGroup::kProfile, r);
   // The bed measurements the scene named (absent when none was): window means and sems.
   if (r.bed.phases > 0) {
     j["bed_phases"] = r.bed.phases;

@@ -8,12 +8,15 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <variant>
 
 #include "bed_status.hpp"
 #include "commands.hpp"
 #include "json_summary.hpp"
 #include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
+#include "vibrobed/archive/bound_columns.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/case_result.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
@@ -236,29 +239,15 @@ int PrintStatus(const std::string& path, bool json) {
         row["params"] = Json::array();
         for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(JsonNumber(v[k]));
         row["point"] = point;
-        row["delta_z_mean"] = JsonNumber(r.delta_z_mean);
-        row["delta_z_sd"] = JsonNumber(r.delta_z_sd);
-        row["delta_z_sem"] = JsonNumber(r.delta_z_sem);
-        row["delta_z_n"] = r.delta_z_n;
-        row["I_mean"] = JsonNumber(r.I_mean);
-        row["I_sd"] = JsonNumber(r.I_sd);
-        row["I_sem"] = JsonNumber(r.I_sem);
-        row["I_n"] = r.I_n;
-        row["done"] = r.done;
-        row["failed"] = r.failed;
-        row["requested"] = r.requested;
-        row["failure_fraction"] = JsonNumber(r.failure_fraction);
-        row["nonstationary"] = r.nonstationary;
-        row["delta_z_halves_p"] = JsonNumber(r.delta_z_halves_p);
-        row["I_halves_p"] = JsonNumber(r.I_halves_p);
-        row["memory_slope"] = JsonNumber(r.memory_slope);
-        row["memory_slope_se"] = JsonNumber(r.memory_slope_se);
-        row["memory_p"] = JsonNumber(r.memory_p);
-        row["I_noise_floor_mean"] = JsonNumber(r.I_noise_floor_mean);
-        row["I_excess_mean"] = JsonNumber(r.I_excess_mean);
-        row["I_excess_sem"] = JsonNumber(r.I_excess_sem);
-        row["folded_fraction_mean"] = JsonNumber(r.folded_fraction_mean);
-        row["containment_per_period_mean"] = JsonNumber(r.containment_per_period_mean);
+        for (const archive::AggregateColumn& c : archive::AggregateColumns()) {
+          if (c.field == archive::AggregateField(&archive::Aggregate::flags)) continue;  // by name, below
+          const std::string key(archive::ColumnKey(c.name));
+          if (const auto* f64 = std::get_if<double archive::Aggregate::*>(&c.field)) {
+            row[key] = JsonNumber(r.**f64);
+          } else {
+            row[key] = r.*std::get<int archive::Aggregate::*>(c.field);
+          }
+        }
         row["flags"] = archive::AggregateFlagNames(r.flags);
         row["flag_bits"] = r.flags;
         if (g < bed.size() && !bed[g].empty()) row["bed"] = BedStatusJson(bed[g]);

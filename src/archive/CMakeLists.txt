@@ -9,6 +9,8 @@ add_library(vibrobed_archive STATIC
   archive_read.cpp
   archive_write.cpp
   bed_columns.cpp
+  bound_columns.cpp
+  column_bindings.cpp
   column_storage.cpp
   h5_util.cpp
   row_checksum.cpp

@@ -4,7 +4,6 @@
 #include <cstddef>
 #include <vector>
 
-#include "aggregate_columns.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
 #include "vibrobed/core/measure/statistics.hpp"
@@ -25,39 +24,6 @@ double MeanIsZeroP(const std::vector<double>& samples) {
 }
 
 }  // namespace
-
-std::span<const std::pair<const char*, double Aggregate::*>> AggregateF64Columns() {
-  static constexpr std::pair<const char*, double Aggregate::*> kColumns[] = {
-      {"aggregates/delta_z_mean", &Aggregate::delta_z_mean},
-      {"aggregates/delta_z_sd", &Aggregate::delta_z_sd},
-      {"aggregates/delta_z_sem", &Aggregate::delta_z_sem},
-      {"aggregates/I_mean", &Aggregate::I_mean},
-      {"aggregates/I_sd", &Aggregate::I_sd},
-      {"aggregates/I_sem", &Aggregate::I_sem},
-      {"aggregates/failure_fraction", &Aggregate::failure_fraction},
-      {"aggregates/delta_z_halves_p", &Aggregate::delta_z_halves_p},
-      {"aggregates/I_halves_p", &Aggregate::I_halves_p},
-      {"aggregates/memory_slope", &Aggregate::memory_slope},
-      {"aggregates/memory_slope_se", &Aggregate::memory_slope_se},
-      {"aggregates/memory_p", &Aggregate::memory_p},
-      {"aggregates/I_noise_floor_mean", &Aggregate::I_noise_floor_mean},
-      {"aggregates/I_excess_mean", &Aggregate::I_excess_mean},
-      {"aggregates/I_excess_sem", &Aggregate::I_excess_sem},
-      {"aggregates/folded_fraction_mean", &Aggregate::folded_fraction_mean},
-      {"aggregates/containment_per_period_mean", &Aggregate::containment_per_period_mean},
-  };
-  return kColumns;
-}
-
-std::span<const std::pair<const char*, int Aggregate::*>> AggregateI32Columns() {
-  static constexpr std::pair<const char*, int Aggregate::*> kColumns[] = {
-      {"aggregates/delta_z_n", &Aggregate::delta_z_n},       {"aggregates/I_n", &Aggregate::I_n},
-      {"aggregates/done", &Aggregate::done},                 {"aggregates/failed", &Aggregate::failed},
-      {"aggregates/requested", &Aggregate::requested},       {"aggregates/nonstationary", &Aggregate::nonstationary},
-      {"aggregates/flags", &Aggregate::flags},
-  };
-  return kColumns;
-}
 
 std::vector<std::string> AggregateFlagNames(int flags) {
   static constexpr const char* kNames[] = {"failures", "drift", "memory", "target_missed", "few_replicas", "modified"};

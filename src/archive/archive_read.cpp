@@ -2,13 +2,14 @@
 // rows, the case summary, aggregates and single columns.
 #include <cmath>
 #include <cstring>
+#include <variant>
 
-#include "aggregate_columns.hpp"
 #include "archive_handles.hpp"
 #include "column_storage.hpp"
-#include "schema.hpp"
 #include "h5_util.hpp"
+#include "schema.hpp"
 #include "vibrobed/archive/archive.hpp"
+#include "vibrobed/archive/bound_columns.hpp"
 
 namespace vibrobed::archive {
 
@@ -112,13 +113,15 @@ CaseSummary Archive::ReadSummary() const {
 
 std::vector<Aggregate> Archive::ReadAggregates() const {
   std::vector<Aggregate> out(static_cast<std::size_t>(layout_.grid_points));
-  for (const auto& [name, member] : AggregateF64Columns()) {
-    const std::vector<double> v = ReadColumn(name);
-    for (std::size_t g = 0; g < out.size() && g < v.size(); ++g) out[g].*member = v[g];
-  }
-  for (const auto& [name, member] : AggregateI32Columns()) {
-    const std::vector<int> v = AsInts(ReadColumn(name));
-    for (std::size_t g = 0; g < out.size() && g < v.size(); ++g) out[g].*member = v[g];
+  for (const AggregateColumn& c : AggregateColumns()) {
+    const std::vector<double> v = ReadColumn(c.name);
+    if (const auto* f64 = std::get_if<double Aggregate::*>(&c.field)) {
+      for (std::size_t g = 0; g < out.size() && g < v.size(); ++g) out[g].**f64 = v[g];
+    } else {
+      const std::vector<int> i32 = AsInts(v);
+      const auto member = std::get<int Aggregate::*>(c.field);
+      for (std::size_t g = 0; g < out.size() && g < i32.size(); ++g) out[g].*member = i32[g];
+    }
   }
   return out;
 }

@@ -2,16 +2,19 @@
 // rank 0's aggregates, and the collective growth of /attempts and /runs.
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
-#include "aggregate_columns.hpp"
-#include "bed_columns.hpp"
 #include "archive_handles.hpp"
+#include "bed_columns.hpp"
 #include "column_storage.hpp"
 #include "h5_util.hpp"
 #include "schema.hpp"
 #include "vibrobed/archive/archive.hpp"
+#include "vibrobed/archive/bound_columns.hpp"
 
 namespace vibrobed::archive {
 
@@ -28,115 +31,83 @@ void Archive::WriteRunning(std::int64_t case_id, int rank, const std::string& ho
   WriteRowSlab(h5_->Dataset("cases/status"), H5T_NATIVE_INT32, h5_->dxpl.get(), case_id, &status, 1, "status");
 }
 
+namespace {
+
+template <class T>
+hid_t NativeOf() {
+  if constexpr (std::is_same_v<T, double>) return H5T_NATIVE_DOUBLE;
+  if constexpr (std::is_same_v<T, std::int64_t>) return H5T_NATIVE_INT64;
+  if constexpr (std::is_same_v<T, std::int32_t>) return H5T_NATIVE_INT32;
+  if constexpr (std::is_same_v<T, std::uint64_t>) return H5T_NATIVE_UINT64;
+}
+
+}  // namespace
+
 void Archive::WriteResult(std::int64_t case_id, const CaseResult& r, int rank, const std::string& host,
                           double start_time, double end_time) {
   const hid_t dxpl = h5_->dxpl.get();
-  auto f64 = [&](const char* name, double v) {
-    WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, &v, 1, name);
+  auto write = [&](const char* name, hid_t type, const void* data, std::size_t count) {
+    if (count > 0) WriteRowSlab(h5_->Dataset(name), type, dxpl, case_id, data, count, name);
   };
-  auto i64 = [&](const char* name, std::int64_t v) {
-    WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_INT64, dxpl, case_id, &v, 1, name);
-  };
-  auto i32 = [&](const char* name, std::int32_t v) {
-    WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_INT32, dxpl, case_id, &v, 1, name);
-  };
-  auto u64 = [&](const char* name, std::uint64_t v) {
-    WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_UINT64, dxpl, case_id, &v, 1, name);
-  };
-  auto row = [&](const char* name, const std::vector<double>& v) {
-    if (!v.empty()) WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, v.data(), v.size(), name);
-  };
-  i32("cases/worker_rank", rank);
+  auto f64 = [&](const char* name, double v) { write(name, H5T_NATIVE_DOUBLE, &v, 1); };
+  auto row = [&](const char* name, std::span<const double> v) { write(name, H5T_NATIVE_DOUBLE, v.data(), v.size()); };
+  // The attempt's own columns (the case's are the bound CaseResult fields below).
+  const std::int32_t worker_rank = rank;
+  write("cases/worker_rank", H5T_NATIVE_INT32, &worker_rank, 1);
   {
     const std::string h = FixedString(host, kHostLength);
     H5Handle type = StringType(kHostLength);
-    WriteRowSlab(h5_->Dataset("cases/host"), type.get(), dxpl, case_id, h.data(), 1, "host");
+    write("cases/host", type.get(), h.data(), 1);
   }
   f64("cases/start_time", start_time);
   f64("cases/end_time", end_time);
-  f64("cases/wall_s", r.wall_s);
-  f64("cases/timed_wall_s", r.timed_wall_s);
-  i64("cases/steps", r.steps);
-  i64("cases/settle_steps", r.settle_steps);
-  i64("cases/fail_step", r.fail_step);
-  f64("cases/dt", r.dt);
-  f64("cases/sub_particle_steps_per_s", r.sub_particle_steps_per_s);
-  u64("cases/state_hash", r.state_hash);
-  f64("cases/final_kinetic_energy", r.final_kinetic_energy);
-  f64("cases/initial_delta_z", r.initial_delta_z);
-  f64("cases/delta_z_mean", r.delta_z_mean);
-  f64("cases/delta_z_sem", r.delta_z_sem);
-  i32("cases/delta_z_samples", r.delta_z_samples);
-  f64("cases/delta_z_inefficiency", r.delta_z_inefficiency);
-  f64("cases/delta_z_drift_z", r.delta_z_drift_z);
-  f64("cases/delta_z_halves_diff", r.delta_z_halves_diff);
-  i32("cases/delta_z_transient", r.delta_z_transient);
-  f64("cases/z_outside_mean", r.z_outside_mean);
-  row("cases/strobe_time", r.strobe_time);
-  row("cases/z_inside", r.z_inside);
-  row("cases/z_outside", r.z_outside);
-  row("cases/delta_z", r.delta_z);
-  i32("cases/window_periods", r.window_periods);
-  f64("cases/I", r.I);
-  f64("cases/I_per_period", r.I_per_period);
-  row("cases/I_period", r.I_period);
-  row("cases/gross_period", r.gross_period);
-  f64("cases/I_period_sem", r.I_period_sem);
-  f64("cases/I_period_inefficiency", r.I_period_inefficiency);
-  f64("cases/I_period_drift_z", r.I_period_drift_z);
-  f64("cases/I_period_halves_diff", r.I_period_halves_diff);
-  i32("cases/I_period_transient", r.I_period_transient);
-  f64("cases/I_noise_floor", r.I_noise_floor);
-  f64("cases/I_noise_sd", r.I_noise_sd);
-  f64("cases/I_noise_walk", r.I_noise_walk);
-  i32("cases/stationarity_flags", static_cast<std::int32_t>(r.stationarity_flags));
-  if (r.flow_nx == layout_.flow_nx && r.flow_nz == layout_.flow_nz) {
-    row("cases/flow_jx", r.flow_jx);
-    row("cases/flow_jz", r.flow_jz);
-    row("cases/displacement_x", r.displacement_x);
-    row("cases/displacement_z", r.displacement_z);
+  // A flow field of another grid than the archive's (a rerun with another cell) is left unwritten.
+  const bool flow_fits = r.flow_nx == layout_.flow_nx && r.flow_nz == layout_.flow_nz;
+  for (const ResultColumn& c : ResultColumns()) {
+    if (!flow_fits && FindColumn(c.name).shape == ColumnShape::kCaseFlow) continue;
+    std::visit(
+        [&](auto get) {
+          const auto v = get(r);
+          using V = std::remove_const_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::span<const double>>) {
+            row(c.name, v);
+          } else {
+            write(c.name, NativeOf<V>(), &v, 1);
+          }
+        },
+        c.field);
   }
-  if (layout_.schema_version >= kBedColumnsSince) {
-    ForEachBedValue(r, f64, row);
-  }
-  const std::vector<double> overlap(r.monitors.max_overlap.begin(), r.monitors.max_overlap.end());
-  row("cases/max_overlap", overlap);
-  f64("cases/max_spring_strain", r.monitors.max_spring_strain);
-  i64("cases/containment_activations", r.monitors.containment_activations);
-  i32("cases/max_grains_outside", r.monitors.max_grains_outside);
-  i32("cases/max_tunnelling", r.monitors.max_tunnelling);
-  f64("cases/mean_tunnelling", r.monitors.mean_tunnelling);
-  i32("cases/max_below_bottom", r.monitors.max_below_bottom);
-  i32("cases/max_folded_grains", r.monitors.max_folded_grains);
-  f64("cases/folded_fraction", r.monitors.folded_fraction);
-  f64("cases/containment_per_period", r.monitors.containment_per_period);
-  f64("cases/energy_residual", r.monitors.energy_residual);
-  i64("cases/neighbour_builds", r.monitors.neighbour_builds);
-  const std::vector<double> profile(r.profile.seconds.begin(), r.profile.seconds.end());
-  row("cases/profile_s", profile);
-  if (layout_.snapshot_frames > 0 && !r.snapshots.empty()) {
-    const std::size_t frames =
-        std::min<std::size_t>(r.snapshots.size(), static_cast<std::size_t>(layout_.snapshot_frames));
-    std::vector<double> times, vz;
-    for (std::size_t k = 0; k < frames; ++k) {
-      times.push_back(r.snapshots[k].time);
-      vz.push_back(r.snapshots[k].vessel_z);
-    }
-    row("cases/snapshot_time", times);
-    row("cases/snapshot_vessel_z", vz);
-    const std::size_t n = static_cast<std::size_t>(layout_.sub_particles);
-    for (const auto& [name, member] :
-         {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
-          std::pair{"cases/snapshot_vx", &Snapshot::vx}, std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
-      std::vector<double> block(static_cast<std::size_t>(layout_.snapshot_frames) * n, kNaN);
-      for (std::size_t k = 0; k < frames; ++k) {
-        const std::vector<double>& v = r.snapshots[k].*member;
-        std::copy_n(v.begin(), std::min(n, v.size()), block.begin() + static_cast<std::ptrdiff_t>(k * n));
-      }
-      row(name, block);
-    }
-  }
+  if (layout_.schema_version >= kBedColumnsSince) ForEachBedValue(r, f64, row);
+  WriteSnapshots(case_id, r);
   // The row checksum is written by WriteStatus, just before the status commits the row.
+}
+
+void Archive::WriteSnapshots(std::int64_t case_id, const CaseResult& r) {
+  if (layout_.snapshot_frames <= 0 || r.snapshots.empty()) return;
+  const hid_t dxpl = h5_->dxpl.get();
+  auto row = [&](const char* name, const std::vector<double>& v) {
+    if (!v.empty()) WriteRowSlab(h5_->Dataset(name), H5T_NATIVE_DOUBLE, dxpl, case_id, v.data(), v.size(), name);
+  };
+  const std::size_t frames =
+      std::min<std::size_t>(r.snapshots.size(), static_cast<std::size_t>(layout_.snapshot_frames));
+  std::vector<double> times, vz;
+  for (std::size_t k = 0; k < frames; ++k) {
+    times.push_back(r.snapshots[k].time);
+    vz.push_back(r.snapshots[k].vessel_z);
+  }
+  row("cases/snapshot_time", times);
+  row("cases/snapshot_vessel_z", vz);
+  const std::size_t n = static_cast<std::size_t>(layout_.sub_particles);
+  for (const auto& [name, member] :
+       {std::pair{"cases/snapshot_x", &Snapshot::x}, std::pair{"cases/snapshot_z", &Snapshot::z},
+        std::pair{"cases/snapshot_vx", &Snapshot::vx}, std::pair{"cases/snapshot_vz", &Snapshot::vz}}) {
+    std::vector<double> block(static_cast<std::size_t>(layout_.snapshot_frames) * n, kNaN);
+    for (std::size_t k = 0; k < frames; ++k) {
+      const std::vector<double>& v = r.snapshots[k].*member;
+      std::copy_n(v.begin(), std::min(n, v.size()), block.begin() + static_cast<std::ptrdiff_t>(k * n));
+    }
+    row(name, block);
+  }
 }
 
 void Archive::WriteStatus(std::int64_t case_id, CaseStatus status, const std::string& reason) {
@@ -212,18 +183,17 @@ void Archive::WriteAggregates(const std::vector<Aggregate>& aggregates) {
     CheckStatus(H5Dwrite(h5_->Dataset(name), type, H5S_ALL, H5S_ALL, h5_->dxpl.get(), data),
                 std::string("write ") + name);
   };
-  auto f64 = [&](const char* name, double Aggregate::*member) {
-    std::vector<double> v(g);
-    for (std::size_t k = 0; k < g; ++k) v[k] = aggregates[k].*member;
-    write(name, H5T_NATIVE_DOUBLE, v.data());
-  };
-  auto i32 = [&](const char* name, int Aggregate::*member) {
-    std::vector<std::int32_t> v(g);
-    for (std::size_t k = 0; k < g; ++k) v[k] = aggregates[k].*member;
-    write(name, H5T_NATIVE_INT32, v.data());
-  };
-  for (const auto& [name, member] : AggregateF64Columns()) f64(name, member);
-  for (const auto& [name, member] : AggregateI32Columns()) i32(name, member);
+  for (const AggregateColumn& c : AggregateColumns()) {
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(aggregates[0].*member)>;
+          using Stored = std::conditional_t<std::is_same_v<T, double>, double, std::int32_t>;
+          std::vector<Stored> v(g);
+          for (std::size_t k = 0; k < g; ++k) v[k] = aggregates[k].*member;
+          write(c.name, NativeOf<Stored>(), v.data());
+        },
+        c.field);
+  }
 }
 
 void Archive::WriteAdaptiveRound(int round, const std::vector<AdaptiveDecision>& decisions) {

@@ -1,6 +1,9 @@
 #include "schema.hpp"
 
+#include <stdexcept>
+
 #include "bed_columns.hpp"
+#include "column_bindings.hpp"
 #include "vibrobed/core/case_result.hpp"
 
 namespace vibrobed::archive {
@@ -11,12 +14,24 @@ std::vector<Column> WithBedColumns(std::vector<Column> columns) {
   columns.insert(columns.end(), bed.begin(), bed.end());
   return columns;
 }
+
+// A dataset the writers would leave unwritten, or a binding to nothing, is a
+// programming error: refuse the table at once, naming it.
+std::vector<Column> Checked(std::vector<Column> columns) {
+  const std::vector<std::string> problems = BindingProblems(columns, ResultColumns(), AggregateColumns());
+  if (!problems.empty()) {
+    std::string text = "archive schema table and column bindings disagree:";
+    for (const std::string& p : problems) text += "\n  " + p;
+    throw std::logic_error(text);
+  }
+  return columns;
+}
 }  // namespace
 
 const std::vector<Column>& Columns() {
   using T = ColumnType;
   using S = ColumnShape;
-  static const std::vector<Column> columns = WithBedColumns({
+  static const std::vector<Column> columns = Checked(WithBedColumns({
       // Plan: known at creation.
       {"cases/case_id", T::kI64, S::kCases, "1", "case id: its row; stable once written"},
       {"cases/grid_index", T::kI64, S::kCases, "1", "row of /grid/params this case belongs to"},
@@ -193,8 +208,15 @@ const std::vector<Column>& Columns() {
       {"runs/setup_s", T::kF64, S::kRuns, "s", "parsing, planning and creating or opening the archive"},
       {"runs/finalise_s", T::kF64, S::kRuns, "s", "final flush, aggregates and close"},
       {"runs/scheduler_busy_s", T::kF64, S::kRuns, "s", "master time spent dispatching and receiving (without sleeps)"},
-  });
+  }));
   return columns;
+}
+
+const Column& FindColumn(std::string_view name) {
+  for (const Column& c : Columns()) {
+    if (name == c.name) return c;
+  }
+  throw std::logic_error("no dataset " + std::string(name) + " in the archive schema table");
 }
 
 }  // namespace vibrobed::archive

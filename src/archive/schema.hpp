@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vibrobed::archive {
@@ -42,5 +43,7 @@ struct Column {
 // Every dataset of the archive (snapshot ones only when frames > 0, /adaptive only
 // in adaptive campaigns, and none newer than the file's schema version).
 const std::vector<Column>& Columns();
+// The entry of dataset `name` (std::logic_error if the table has none).
+const Column& FindColumn(std::string_view name);
 
 }  // namespace vibrobed::archive

@@ -233,6 +233,8 @@ class Archive {
   void OpenAllDatasets();
   void ReadLayout();
   void ReadLayoutAttributes();
+  // WriteResult's snapshot rows (frames beyond the layout's are dropped, short ones NaN-padded).
+  void WriteSnapshots(std::int64_t case_id, const CaseResult& result);
 
   std::string path_;
   Layout layout_;
