@@ -3,15 +3,21 @@
 
 # (b) The archive read/write round trip: GoogleTest with its own main(), which
 # initialises MPI (Archive::Create is collective, here over MPI_COMM_SELF).
-add_executable(archive_tests ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/case_table_test.cpp
-                             ${CMAKE_CURRENT_SOURCE_DIR}/cli_units_test.cpp)
+add_executable(archive_tests
+  ${CMAKE_CURRENT_SOURCE_DIR}/archive_bindings_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/archive_open_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/archive_roundtrip_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/archive_test_main.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/case_table_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cli_units_test.cpp)
 target_link_libraries(archive_tests PRIVATE vibrobed::campaign GTest::gtest)
 target_compile_options(archive_tests PRIVATE ${VIBROBED_WARNINGS})
 # The test reads and damages archives with raw HDF5 calls (to check the schema
 # and the corrupt-file errors independently of the archive code); HDF5 is
 # private to vibrobed_archive, so the test adds it itself.
 # case_table is private to the campaign library; the case identity test reaches it on purpose.
-target_include_directories(archive_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/campaign)
+# The column binding test reaches the archive's private schema table the same way.
+target_include_directories(archive_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/campaign ${PROJECT_SOURCE_DIR}/src/archive)
 target_link_libraries(archive_tests PRIVATE hdf5::hdf5)
 # VIBROBED_MPI_TEST_ENV: tests/CMakeLists.txt.
 gtest_discover_tests(archive_tests
