@@ -344,17 +344,46 @@ class Archive:
         return np.asarray(self.read("grid/params"), dtype=float).reshape(self.grid_points, -1)
 
     def grid_dict(self, g: int) -> dict[str, float]:
+        """The numbers /grid/params stores for grid point g: a numeric axis's value, but the INDEX of a
+        boolean or string value in its axis (tube.columns = [true, false] stores 0 for true): use
+        grid_values for what the campaign wrote."""
         row = self.grid_params[g]
         return {key: float(row[k]) for k, key in enumerate(self.axes)}
 
+    def axis_values(self, key: str) -> list | None:
+        """The values of axis `key` as the stored campaign text writes them (bool, str or number), in the
+        axis's order; None when the text is missing or does not parse."""
+        if not hasattr(self, "_axis_cache"):
+            self._axis_cache = {}
+            if tomllib is not None:
+                try:
+                    axes = tomllib.loads(self.provenance().get("campaign_text", "")).get("axes", {})
+                    self._axis_cache = {k: list(v) for k, v in axes.items() if isinstance(v, list)}
+                except (tomllib.TOMLDecodeError, TypeError, AttributeError):
+                    pass
+        return self._axis_cache.get(key)
+
+    def grid_values(self, g: int) -> dict:
+        """Grid point g's axis values as the campaign wrote them: True/False and strings for
+        non-numeric axes (decoded from the index /grid/params stores), numbers otherwise."""
+        out = {}
+        for key, number in self.grid_dict(g).items():
+            values = self.axis_values(key)
+            index = int(number) if math.isfinite(number) and number == int(number) else -1
+            if values and 0 <= index < len(values) and not _is_number(values[index]):
+                out[key] = values[index]
+            else:
+                out[key] = number
+        return out
+
     def grid_label(self, g: int, sep: str = ", ") -> str:
-        d = self.grid_dict(g)
+        d = self.grid_values(g)
         if not d:  # no axes: the drive and tube of the (single) point
             drive = self.grid_drive()
             d = {"drive.gamma": drive["gamma"][g], "drive.omega": drive["omega"][g]}
             if np.isfinite(drive["dc"][g]):
                 d["tube.dc"] = drive["dc"][g]
-        return sep.join(f"{AXIS_LABELS.get(k, k)}={format_number(v)}" for k, v in d.items())
+        return sep.join(f"{AXIS_LABELS.get(k, k)}={_value_text(v)}" for k, v in d.items())
 
     def grid_drive(self) -> dict[str, np.ndarray]:
         """gamma, omega, dc of each grid point (from its first case), NaN if it has no case."""
@@ -576,6 +605,17 @@ class Archive:
         from .frames import grid_frame
 
         return grid_frame(self)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _value_text(v) -> str:
+    """An axis value as a campaign file writes it: true/false, a string as is, a number compactly."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return v if isinstance(v, str) else format_number(v)
 
 
 def open_archive(path: str, verify: bool = True) -> Archive:

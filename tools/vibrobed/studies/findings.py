@@ -30,11 +30,6 @@ from pathlib import Path
 
 import numpy as np
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python < 3.11
-    tomllib = None
-
 from vibrobed.archive import open_archive, student_two_sided_p
 from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, QUICK_NUMBERS, SIGNIFICANCE, check_current, fingerprint,
                                        trend, verdict, z_p)
@@ -65,28 +60,18 @@ def _stat(values) -> dict:
     return {"mean": _finite(mean), "sem": _finite(sem), "n": n, "p": _finite(p)}
 
 
-def _walls_axis(campaign_text: str) -> list[str]:
-    """The string values of the campaign's tube.walls axis (the archive keeps their index)."""
-    try:
-        axes = tomllib.loads(campaign_text).get("axes", {})
-    except (tomllib.TOMLDecodeError, AttributeError):
-        return []
-    return [str(v) for v in axes.get("tube.walls", [])]
-
-
 # -- archive -> numbers ------------------------------------------------------
 def summarise(archive: Path, quick_numbers: Path) -> dict:
     with open_archive(str(archive)) as a:
         prov = a.provenance()
         grid = a.grid_frame()
-        walls_axis = _walls_axis(prov.get("campaign_text", ""))
         default_walls = str(a.scene_value("tube.walls", "discs"))
         cases = {k: np.asarray(a.case(k), dtype=float) for k in CASE_KEYS + PHASE_KEYS}
         phases = int(a.scene_value("measure.phases", 4))
         points = []
         for g, row in grid.iterrows():
             sel = a.cases_of(g)
-            walls = walls_axis[int(row["tube.walls"])] if "tube.walls" in row and walls_axis else default_walls
+            walls = str(a.grid_values(g).get("tube.walls", default_walls))
             p = {"dc": float(row["tube.dc"]), "omega": float(row["drive.omega"]), "gamma": float(row["drive.gamma"]),
                  "walls": WALL_WORDS.get(walls, walls),
                  "delta_z_mean": _finite(row["delta_z_mean"]), "delta_z_sem": _finite(row["delta_z_sem"]),

@@ -68,7 +68,7 @@ def summarise(archive: Path, quick_numbers: Path) -> dict:
         grid = a.grid_frame()
         points = []
         for g, row in grid.iterrows():
-            tube = bool(row.get("tube.columns", 1.0))
+            tube = bool(a.grid_values(g).get("tube.columns", True))  # stored as the index in [true, false]
             point = {"gamma": float(row["drive.gamma"]), "omega": float(row["drive.omega"]),
                      "dc": float(row["tube.dc"]), "tube": tube}
             point.update({k: _finite(row[k]) for k in POINT_KEYS})
@@ -87,7 +87,8 @@ def summarise(archive: Path, quick_numbers: Path) -> dict:
             for name in c["flags"]:
                 case_flags[name] = case_flags.get(name, 0) + 1
         run = {k: a.scene_value(k) for k in RUN_KEYS}
-        axes = {key: sorted({float(v) for v in a.grid_params[:, k]}) for k, key in enumerate(a.axes)}
+        axes = {key: a.axis_values(key) or sorted({float(v) for v in a.grid_params[:, k]})
+                for k, key in enumerate(a.axes)}
         try:
             adaptive = tomllib.loads(prov.get("campaign_text", "")).get("adaptive", {})
         except tomllib.TOMLDecodeError:
@@ -234,10 +235,10 @@ def draw(summary: dict, figures: Path) -> list[str]:
     return names
 
 
-def _values(key: str, v: list[float]) -> str:
-    if key == "tube.columns":
-        return "{" + ", ".join("true" if x else "false" for x in v) + "}"
-    return "{" + ", ".join(f"{x:g}" for x in v) + "}"
+def _values(key: str, v: list) -> str:
+    def text(x):
+        return ("true" if x else "false") if isinstance(x, bool) else (x if isinstance(x, str) else f"{x:g}")
+    return "{" + ", ".join(text(x) for x in v) + "}"
 
 
 def _replicas(adaptive: dict) -> str:
@@ -313,6 +314,24 @@ def _case_drift_reading(summary: dict, done: int) -> str:
             "the window, longer than the per-case sem (§1.1) can see from one window. That is why every error "
             "bar below is the spread over independent replicas (§2), which such wandering enters in full, and "
             "why the grid point's own halves test, over its replicas, is the one that decides.")
+
+
+def _bounds_reading(tube: list[dict]) -> str:
+    """Bounds that need no unbiased floor: where the floor is too high, I − floor is a lower bound of the
+    convection, and I (E|flow + noise| ≥ |flow|) an upper bound. The slices (Γ, D_c) where the lower bound at
+    the smallest ω exceeds the upper bound at the largest by more than 2 combined sem."""
+    if not any(p.get("I_excess_mean") is not None for p in tube):
+        return ""
+    omegas = sorted({p["omega"] for p in tube})
+    lo = {(p["gamma"], p["dc"]): p for p in tube if p["omega"] == omegas[0]}
+    hi = {(p["gamma"], p["dc"]): p for p in tube if p["omega"] == omegas[-1]}
+    pairs = [(lo[k], hi[k]) for k in lo if k in hi and None not in (lo[k]["I_excess_mean"], lo[k]["I_excess_sem"],
+                                                                     hi[k]["I_mean"], hi[k]["I_sem"])]
+    weaker = [1 for a, b in pairs
+              if a["I_excess_mean"] - b["I_mean"] > 2 * math.hypot(a["I_excess_sem"], b["I_sem"])]
+    return (f"Read as bounds (I − floor below the convection where the floor is too high, I above it), the "
+            f"convection at ω {omegas[0]:g} exceeds even the upper bound at ω {omegas[-1]:g} by more than 2 "
+            f"sem in {len(weaker)} of {len(pairs)} (Γ, D_c) slices. ")
 
 
 def _above_floor(p: dict) -> bool:
@@ -438,6 +457,7 @@ def render(summary: dict, figure_names: list[str]) -> str:
              f"I − floor above subtracts the estimated floor (docs/STATISTICS.md §6): it is above 2 sem at "
              f"{sum(1 for p in tube if _above_floor(p))} of the {len(tube)} tube points and below −2 sem at "
              f"{sum(1 for p in tube if _below_floor(p))}. ")
+          + _bounds_reading(tube)
           + "The floor estimate assumes the nets of two-period blocks are independent. Grains that cross a face "
           "and come back some periods later make them anti-correlated, the more blocks the window holds the "
           "more of that the estimate misses, and the floor comes out high; a negative I − floor therefore "
