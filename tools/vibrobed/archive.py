@@ -383,7 +383,7 @@ class Archive:
             d = {"drive.gamma": drive["gamma"][g], "drive.omega": drive["omega"][g]}
             if np.isfinite(drive["dc"][g]):
                 d["tube.dc"] = drive["dc"][g]
-        return sep.join(f"{AXIS_LABELS.get(k, k)}={_value_text(v)}" for k, v in d.items())
+        return sep.join(f"{AXIS_LABELS.get(k, k)}={value_text(v)}" for k, v in d.items())
 
     def grid_drive(self) -> dict[str, np.ndarray]:
         """gamma, omega, dc of each grid point (from its first case), NaN if it has no case."""
@@ -611,7 +611,7 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _value_text(v) -> str:
+def value_text(v) -> str:
     """An axis value as a campaign file writes it: true/false, a string as is, a number compactly."""
     if isinstance(v, bool):
         return "true" if v else "false"

@@ -142,6 +142,9 @@ def grid_frame(a: Archive):
     params = a.grid_params
     for k, key in enumerate(a.axes):
         data[key] = params[:, k]
+        if a.axis_values(key) and any(isinstance(v, (bool, str)) for v in a.axis_values(key)):
+            # booleans and strings as the campaign wrote them, not the index /grid/params stores
+            data[key] = [a.grid_values(g)[key] for g in range(a.grid_points)]
     drive = a.grid_drive()
     for key, short in DRIVE_COLUMNS.items():
         if key not in data:

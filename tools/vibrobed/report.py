@@ -246,7 +246,7 @@ def render(a: va.Archive, figures: list[dict], errors: list[str]) -> str:
         header.append("adaptive decision")
     rows = []
     for g in range(a.grid_points):
-        vals = [va.format_number(v) for v in a.grid_dict(g).values()] if a.axes else \
+        vals = [va.value_text(v) for v in a.grid_values(g).values()] if a.axes else \
             [va.format_number(drive[k][g]) for k in ("gamma", "omega", "dc")]
         slope = agg["memory_slope"][g]
         memory = (f"{slope:+.2f} ± {agg['memory_slope_se'][g]:.2f} (p {agg['memory_p'][g]:.2g})"
