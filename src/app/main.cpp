@@ -106,6 +106,16 @@ void SetUpLogging(int verbosity) {
   spdlog::set_default_logger(logger);
 }
 
+// An MPI launcher (mpirun/prterun, srun with PMIx or PMI-2) puts the rank in
+// the environment; without one, MPI_Init makes this process an Open MPI
+// singleton, which forks its own orted and starts progress threads.
+bool StartedByMpiLauncher() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_FD"}) {
+    if (std::getenv(name) != nullptr) return true;
+  }
+  return false;
+}
+
 std::string JoinArgs(int argc, char** argv) {
   std::string s;
   for (int k = 0; k < argc; ++k) s += (k ? " " : "") + std::string(argv[k]);
@@ -250,6 +260,22 @@ int Main(int argc, char** argv) {
   }
   for (const auto& kv : selection.set) spdlog::debug("rerun override {}", kv);
   runner.command_line = command_line;
+  // A singleton that refuses its input does so before MPI_Init. Open MPI 4.1's
+  // singleton teardown races: MPI_Finalize unloads components while the
+  // orted connection's event thread can still run in them, a segfault after the
+  // refusal's line in about 1 run in 30 under load. Under a launcher the
+  // collective checks below refuse (rank 0 prints) and no orted is forked.
+  if (!StartedByMpiLauncher()) {
+    const std::optional<std::string> out = *sweep_out_opt ? std::optional<std::string>(sweep_out) : std::nullopt;
+    const std::string refusal = sweep_cmd->parsed()    ? campaign::PreflightSweep(campaign_file, out)
+                                : resume_cmd->parsed() ? campaign::PreflightResume(archive_path)
+                                : extend_cmd->parsed() ? campaign::PreflightExtend(archive_path, campaign_file)
+                                                       : campaign::PreflightRerun(archive_path, selection);
+    if (!refusal.empty()) {
+      std::fprintf(stderr, "vibrobed: %s\n", refusal.c_str());
+      return campaign::kExitBadInput;
+    }
+  }
   boost::mpi::environment env(boost::mpi::threading::single, true);
   boost::mpi::communicator world;
   if (sweep_cmd->parsed()) {

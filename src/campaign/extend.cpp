@@ -152,4 +152,21 @@ int Extend(const mpi::communicator& comm, const std::string& path, const std::st
   return Execute(comm, ctx, archive, todo, "extend", options, invoked);
 }
 
+std::string PreflightExtend(const std::string& archive_path, const std::string& campaign_file) {
+  try {
+    Archived a;
+    std::string grown_text;
+    if (std::string error = Validate(archive_path, campaign_file, a, grown_text); !error.empty()) return error;
+    const scene::CampaignDef grown = scene::ParseCampaign(grown_text, campaign_file, a.scene_text);
+    const ExistingRows existing{a.grid_params, a.grid_index, a.replica};
+    CampaignContext ctx = PlanCampaign(grown, &existing);
+    const std::int64_t added = ctx.layout.cases - a.cases;
+    if (added == 0) return "";  // not a refusal: Extend reports that nothing is added
+    ctx.layout.attempt_capacity = std::max(ctx.layout.attempt_capacity, a.attempt_rows + 2 * added + 64);
+    return CheckWritableTarget(archive_path, EstimatedArchiveBytes(ctx.layout));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
 }  // namespace vibrobed::campaign

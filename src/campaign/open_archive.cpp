@@ -79,10 +79,9 @@ bool ProbeExisting(const mpi::communicator& comm, const std::string& path, bool 
   return true;
 }
 
-std::optional<CampaignContext> ContextFromProbe(const mpi::communicator& comm, const std::string& path,
-                                                const Probe& probe) {
+// The archive's own campaign text planned on its rows: "" or the reason.
+std::string PlanFromProbe(const std::string& path, const Probe& probe, std::optional<CampaignContext>& ctx) {
   std::string error;
-  std::optional<CampaignContext> ctx;
   try {
     const scene::CampaignDef def =
         scene::ParseCampaign(probe.campaign_text, path + ":/provenance/campaign_text", probe.scene_text);
@@ -96,6 +95,13 @@ std::optional<CampaignContext> ContextFromProbe(const mpi::communicator& comm, c
   } catch (const std::exception& e) {
     error = std::string("archive '") + path + "': its campaign no longer parses: " + e.what();
   }
+  return error;
+}
+
+std::optional<CampaignContext> ContextFromProbe(const mpi::communicator& comm, const std::string& path,
+                                                const Probe& probe) {
+  std::optional<CampaignContext> ctx;
+  std::string error = PlanFromProbe(path, probe, ctx);
   if (comm.rank() != 0) error.clear();
   if (!AgreeOk(comm, error)) return std::nullopt;
   return ctx;
@@ -140,6 +146,14 @@ bool OpenCampaignArchive(const mpi::communicator& comm, const std::string& path,
   if (!AgreeOk(comm, error)) return false;
   archive = archive::Archive::Open(path, comm);
   return true;
+}
+
+std::string CheckCampaignArchive(const std::string& path, const CommandCheck& check) {
+  Probe probe;
+  if (std::string error = ProbeOnRankZero(path, false, probe); !error.empty()) return error;
+  std::optional<CampaignContext> ctx;
+  if (std::string error = PlanFromProbe(path, probe, ctx); !error.empty()) return error;
+  return check ? check(*ctx) : std::string();
 }
 
 void RepairAttempts(archive::Archive& archive) {

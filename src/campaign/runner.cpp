@@ -45,6 +45,44 @@ int Guarded(const mpi::communicator& comm, F&& body) {
   }
 }
 
+std::string ExistsError(const std::string& path) {
+  return "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
+         "', rerun cases with 'vibrobed rerun', or remove it";
+}
+
+// The sweep's checks of its output before the lock: empty, too long, a leftover
+// .partial that is not a file, an existing archive, no room.
+std::string CheckSweepTarget(const std::string& path, const CampaignContext& ctx) {
+  std::error_code ec;
+  if (std::string error = CheckOutputPath(path); !error.empty()) return error;
+  if (fs::exists(path, ec)) return ExistsError(path);
+  return CheckWritableTarget(path, EstimatedArchiveBytes(ctx.layout));
+}
+
+// Rerun's selection and overrides against the archive's campaign: "" or the
+// reason (a bad --where throws WhereError).
+std::string CheckRerunSelection(const RerunSelection& selection, const std::string& archive_path, CampaignContext& c,
+                                std::optional<WhereFilter>& where, bool& physics) {
+  if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
+  for (std::int64_t id : selection.case_ids) {
+    if (id < 0 || id >= c.layout.cases) {
+      return "case id " + std::to_string(id) + " is not in the archive '" + archive_path + "' (0.." +
+             std::to_string(c.layout.cases - 1) + ")";
+    }
+  }
+  physics = PrepareRerunOverrides(c, selection.set, selection.allow_physics_change, c.layout.cases > 0 ? 0 : -1);
+  return "";
+}
+
+template <typename F>
+std::string Refusal(F&& check) {
+  try {
+    return check();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
 }  // namespace
 
 int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
@@ -59,20 +97,12 @@ int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const
     std::string error;
     if (comm.rank() == 0) {
       std::error_code ec;
-      error = CheckOutputPath(path);  // empty, too long, a leftover .partial that is not a file
-      if (!error.empty()) {
-      } else if (fs::exists(path, ec)) {
-        error = "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
-                "', rerun cases with 'vibrobed rerun', or remove it";
-      } else {
-        error = CheckWritableTarget(path, EstimatedArchiveBytes(ctx.layout));
-        if (error.empty() && lock.AcquireForCreate(path, error)) {
-          if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
-            error = "archive '" + path + "' already exists: continue it with 'vibrobed resume " + path +
-                    "', rerun cases with 'vibrobed rerun', or remove it";
-          } else {
-            fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
-          }
+      error = CheckSweepTarget(path, ctx);
+      if (error.empty() && lock.AcquireForCreate(path, error)) {
+        if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
+          error = ExistsError(path);
+        } else {
+          fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
         }
       }
     }
@@ -134,16 +164,8 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
     bool physics = false;
     // The selection and the overrides are checked before the archive is locked
     // or opened for writing: a refused rerun leaves no trace.
-    auto check = [&](CampaignContext& c) -> std::string {
-      if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
-      for (std::int64_t id : selection.case_ids) {
-        if (id < 0 || id >= c.layout.cases) {
-          return "case id " + std::to_string(id) + " is not in the archive '" + archive_path + "' (0.." +
-                 std::to_string(c.layout.cases - 1) + ")";
-        }
-      }
-      physics = PrepareRerunOverrides(c, selection.set, selection.allow_physics_change, c.layout.cases > 0 ? 0 : -1);
-      return "";
+    auto check = [&](CampaignContext& c) {
+      return CheckRerunSelection(selection, archive_path, c, where, physics);
     };
     if (!OpenCampaignArchive(comm, archive_path, lock, archive, ctx, check, selection.corrupt ? &corrupt : nullptr)) {
       return kExitBadInput;
@@ -187,6 +209,28 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
       });
     comm.barrier();
     return Execute(comm, *ctx, *archive, todo, "rerun", options, invoked);
+  });
+}
+
+std::string PreflightSweep(const std::string& campaign_file, const std::optional<std::string>& out) {
+  return Refusal([&] {
+    const scene::CampaignDef def = scene::LoadCampaign(campaign_file);
+    const CampaignContext ctx = PlanCampaign(def);
+    return CheckSweepTarget(out.value_or(def.output), ctx);
+  });
+}
+
+std::string PreflightResume(const std::string& archive_path) {
+  return Refusal([&] { return CheckCampaignArchive(archive_path); });
+}
+
+std::string PreflightRerun(const std::string& archive_path, const RerunSelection& selection) {
+  return Refusal([&] {
+    std::optional<WhereFilter> where;
+    bool physics = false;
+    return CheckCampaignArchive(archive_path, [&](CampaignContext& c) {
+      return CheckRerunSelection(selection, archive_path, c, where, physics);
+    });
   });
 }
 

@@ -16,8 +16,10 @@ set(VIBROBED_RELIABILITY_ENV
 set(VIBROBED_ARCHIVE_HARDENING_TESTS
     ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py ${CMAKE_CURRENT_SOURCE_DIR}/test_h5_structure_fuzz.py
     ${CMAKE_CURRENT_SOURCE_DIR}/test_case_seed.py ${CMAKE_CURRENT_SOURCE_DIR}/test_checksum_upgrade.py)
+# Refusals of a singleton (no mpirun) come before MPI_Init: its own short test.
+set(VIBROBED_SINGLETON_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test_singleton_refusals.py)
 set(VIBROBED_RELIABILITY_IGNORE "")
-foreach(file ${VIBROBED_ARCHIVE_HARDENING_TESTS})
+foreach(file ${VIBROBED_ARCHIVE_HARDENING_TESTS} ${VIBROBED_SINGLETON_TESTS})
   list(APPEND VIBROBED_RELIABILITY_IGNORE "--ignore=${file}")
 endforeach()
 add_test(NAME reliability
@@ -37,6 +39,14 @@ set_tests_properties(reliability_archive PROPERTIES
   TIMEOUT 1500
   ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/archive)
+
+add_test(NAME reliability_singleton
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${VIBROBED_SINGLETON_TESTS}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(reliability_singleton PROPERTIES
+  LABELS "reliability"
+  TIMEOUT 300
+  ENVIRONMENT "${VIBROBED_RELIABILITY_ENV}")
 
 # ctest -L long: 20 kill -9 of the whole job (during creation, at random moments,
 # during final aggregation), then one worker rank and rank 0 killed alone.

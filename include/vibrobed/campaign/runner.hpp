@@ -46,6 +46,17 @@ inline constexpr double kPlanThroughput = 5.0e7;
 // and time estimates) and creates nothing. No MPI.
 int DryRun(const std::string& campaign_file, const std::optional<std::string>& out);
 
+// Pre-flight checks, no MPI: the refusals of sweep, resume, rerun and extend
+// that need no communicator, read-only (nothing is locked, created or changed).
+// "" or the one-line reason. A process started without an MPI launcher (an
+// Open MPI singleton) runs them before MPI_Init: a refused command then never
+// starts the singleton's orted and progress threads, whose teardown in
+// MPI_Finalize races under load (docs/RELIABILITY.md).
+std::string PreflightSweep(const std::string& campaign_file, const std::optional<std::string>& out);
+std::string PreflightResume(const std::string& archive_path);
+std::string PreflightRerun(const std::string& archive_path, const RerunSelection& selection);
+std::string PreflightExtend(const std::string& archive_path, const std::string& campaign_file);
+
 int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options);
 int Resume(const boost::mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options);
