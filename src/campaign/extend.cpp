@@ -157,6 +157,8 @@ std::string PreflightExtend(const std::string& archive_path, const std::string& 
     Archived a;
     std::string grown_text;
     if (std::string error = Validate(archive_path, campaign_file, a, grown_text); !error.empty()) return error;
+    ArchiveLock lock;  // held by another writer: refused here too; released on return
+    if (std::string error; !lock.AcquireFile(archive_path, archive_path, error)) return error;
     const scene::CampaignDef grown = scene::ParseCampaign(grown_text, campaign_file, a.scene_text);
     const ExistingRows existing{a.grid_params, a.grid_index, a.replica};
     CampaignContext ctx = PlanCampaign(grown, &existing);

@@ -153,7 +153,10 @@ std::string CheckCampaignArchive(const std::string& path, const CommandCheck& ch
   if (std::string error = ProbeOnRankZero(path, false, probe); !error.empty()) return error;
   std::optional<CampaignContext> ctx;
   if (std::string error = PlanFromProbe(path, probe, ctx); !error.empty()) return error;
-  return check ? check(*ctx) : std::string();
+  std::string error = check ? check(*ctx) : std::string();
+  ArchiveLock lock;  // held by another writer: refused here too; released on return
+  if (error.empty()) lock.AcquireFile(path, path, error);
+  return error;
 }
 
 void RepairAttempts(archive::Archive& archive) {

@@ -29,8 +29,8 @@ bool OpenCampaignArchive(const boost::mpi::communicator& comm, const std::string
                          std::optional<archive::Archive>& archive, std::optional<CampaignContext>& ctx,
                          const CommandCheck& check = {}, std::vector<std::int64_t>* corrupt_rows = nullptr);
 
-// OpenCampaignArchive's checks on one process without MPI and without the lock
-// (a singleton's pre-flight): "" or the reason; `check` may throw.
+// OpenCampaignArchive's checks on one process without MPI (a singleton's
+// pre-flight), the lock only tried and released: "" or the reason; `check` may throw.
 std::string CheckCampaignArchive(const std::string& path, const CommandCheck& check = {});
 
 // The case rows of an archive, for planning its campaign in the same order.

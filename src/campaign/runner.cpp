@@ -216,7 +216,11 @@ std::string PreflightSweep(const std::string& campaign_file, const std::optional
   return Refusal([&] {
     const scene::CampaignDef def = scene::LoadCampaign(campaign_file);
     const CampaignContext ctx = PlanCampaign(def);
-    return CheckSweepTarget(out.value_or(def.output), ctx);
+    const std::string path = out.value_or(def.output);
+    std::string error = CheckSweepTarget(path, ctx);
+    ArchiveLock lock;  // held by another sweep: refused here too; released on return
+    if (error.empty()) lock.AcquireForCreate(path, error);
+    return error;
   });
 }
 

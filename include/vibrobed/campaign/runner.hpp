@@ -47,7 +47,8 @@ inline constexpr double kPlanThroughput = 5.0e7;
 int DryRun(const std::string& campaign_file, const std::optional<std::string>& out);
 
 // Pre-flight checks, no MPI: the refusals of sweep, resume, rerun and extend
-// that need no communicator, read-only (nothing is locked, created or changed).
+// that need no communicator, read-only: nothing is created or changed, the
+// archive's lock is only tried (a busy one is refused) and released again.
 // "" or the one-line reason. A process started without an MPI launcher (an
 // Open MPI singleton) runs them before MPI_Init: a refused command then never
 // starts the singleton's orted and progress threads, whose teardown in
