@@ -72,11 +72,14 @@ def what_was_run(runs: list[dict], groups: list[Group]) -> tuple[list[str], bool
         keys = ", ".join(f"`{k} = {v}`" for k, v in r["set"].items()) or "none"
         out.append(f"- `{r['campaign']}`: {keys}")
     if reduced:
-        out += ["", f"**This is a reduced study.** The full design is `campaigns/stiffness.toml` ({FULL_REPLICAS} "
-                f"replicas, {FULL_WINDOW}-period windows at Γ {{5, 7}} × ω {{3, 5}} × Dc {{30, 18}}); what ran "
-                "here had to fit a 25-minute budget on 2 shared cores. With so few replicas and short windows an "
-                "error bar is itself uncertain by tens of per cent: read every \"not significant\" below as "
-                "*inconclusive*, not as *no effect*."]
+        replicas = sorted({int(r["replicas"]) for r in runs})
+        windows = sorted({int(r["window"]) for r in runs if math.isfinite(r["window"])})
+        out += ["", f"**This is a reduced study.** The design is `campaigns/stiffness.toml` ({FULL_REPLICAS} "
+                f"replicas, windows of at least {FULL_WINDOW} periods, at Γ {{5, 7}} × ω {{3, 5}} × Dc {{30, 18}}); "
+                f"what ran here had {'/'.join(map(str, replicas))} replicas and "
+                f"{'/'.join(map(str, windows))}-period windows. With few replicas an error bar is itself "
+                "uncertain by tens of per cent: read every \"not significant\" below as *inconclusive*, not as "
+                "*no effect*. `vibrobed extend` grows the archive to the design without changing these cases."]
     return out + [""], reduced
 
 
