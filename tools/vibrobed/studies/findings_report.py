@@ -120,11 +120,12 @@ def render(summary: dict, figure_names: list[str]) -> str:
          f"- Exchange through the mouth: if grains entered and left the tube only through its lower opening, "
          f"the net flux there would vanish in a stationary bed. It differs from zero at p < {SIGNIFICANCE} at "
          f"{len(balance['off'])} of {balance['points']} points"
-         + (f" ({'; '.join(balance['off'])})" if balance["off"] else "") + ". The tube is open at its top "
-         "(Hs + Hc = 150, above the vessel's rim): in this soft model a few grains are thrown far above the "
-         "bed (a smooth-tube case with a snapshot every period, D_c 24, ω 3, seed 5, had grain centres up to "
-         "z = 205 and grains crossing over the columns), so a net downward flux through the mouth is grains "
-         "landing inside over the top and leaving through the mouth, not a draining tube.", "",
+         + (f" ({'; '.join(balance['off'])})" if balance["off"] else "")
+         + f"; about {SIGNIFICANCE * balance['points']:.1f} would by chance. Where it does, either the level "
+         "inside was still moving, or grains also pass over the tube's top (Hs + Hc = 150, above the vessel's "
+         "rim): in this soft model a few grains are thrown far above the bed (a smooth-tube case with a "
+         "snapshot every period, D_c 24, ω 3, seed 5, had grain centres up to z = 205 and grains crossing over "
+         "the columns; docs/MEASUREMENTS.md §4).", "",
          "## The conjecture, link by link", "",
          f"Each link is tested at every grid point and over all of them by their inverse-variance combination; "
          f"significant means p < {SIGNIFICANCE} (module docstring of `vibrobed.studies.verdicts`).", "",
