@@ -85,11 +85,14 @@ def summarise(archive: Path, quick_numbers: Path) -> dict:
                 p[k] = [_stat(cases[k][sel, j]) for j in range(phases)]
             points.append(p)
         run = {k: a.scene_value(k) for k in RUN_KEYS}
-        wall = float(np.nansum(a.case("wall_s")[a.done]))
+        case_s = float(np.nansum(a.case("wall_s")[a.done]))
+        runs = a.runs()
+        wall = sum(max(0.0, r["end_time"] - r["start_time"]) for r in runs if r["end_time"] > 0)
+        workers = max((r["ranks"] for r in runs), default=1) - 1
         counts = dict(a.counts)
     return {"archive": archive.name, "git_commit": prov.get("git_commit", ""), "run": run, "counts": counts,
-            "case_s_total": wall, "phases": phases, "physics_fingerprint": fingerprint(quick_numbers),
-            "points": points}
+            "case_s_total": case_s, "wall_s": wall, "workers": max(1, workers), "phases": phases,
+            "physics_fingerprint": fingerprint(quick_numbers), "points": points}
 
 
 # -- claims ------------------------------------------------------------------

@@ -8,7 +8,7 @@ from pathlib import Path
 from vibrobed.studies.findings import NUMBERS, QUANTITIES, claims, conclusion, mass_balance
 from vibrobed.studies.verdicts import SIGNIFICANCE, letters, pm, pval
 
-FIGURES = ("findings_inside_outside.png", "findings_level.png", "findings_phases.png")
+FIGURES = ("findings_inside_outside.png", "findings_level.png", "findings_phases.png", "findings_force_flux.png")
 
 
 def _s(stat: dict, digits: int) -> str:
@@ -78,6 +78,29 @@ def draw(summary: dict, figures: Path) -> list[str]:
         ax.set_title(f"{label}, D_c = {min(q['dc'] for q in pts):g}", fontsize=9)
     axes[0].legend(fontsize=7)
     save(fig, FIGURES[2])
+
+    # The friction force against D_c, and the upward push through the mouth against the level: the net per
+    # period is fixed by mass balance, so the push is the largest phase bin's upward net.
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for k, omega in enumerate(omegas):
+        for w, ls, marker in (("rough", "-", "o"), ("smooth", "--", "s")):
+            sel = [p for p in pts if p["omega"] == omega and p["walls"] == w]
+            line(axes[0], sel, lambda p: p["tube_force_z_inner"]["mean"], lambda p: p["tube_force_z_inner"]["sem"],
+                 color=f"C{k}", ls=ls, label=f"ω {omega:g}, {w}")
+            push = [max(p["mouth_flux_up_phase"], key=lambda s: s["mean"] if s["mean"] is not None else -1e300)
+                    for p in sel]
+            axes[1].errorbar([s["mean"] for s in push], [p["delta_z_mean"] for p in sel],
+                             xerr=[s["sem"] or 0.0 for s in push], yerr=[p["delta_z_sem"] or 0.0 for p in sel],
+                             fmt=marker, color=f"C{k}", mfc="none" if w == "smooth" else None,
+                             label=f"ω {omega:g}, {w}")
+    axes[0].axhline(0, color="0.6", lw=0.8)
+    axes[0].set_xlabel("D_c")
+    axes[0].set_title("vertical force on the inner faces (up +), ± sem", fontsize=9)
+    axes[1].set_xlabel("upward grains through the mouth, strongest phase bin")
+    axes[1].set_ylabel("Δz")
+    axes[1].set_title("the upward push against the level inside", fontsize=9)
+    axes[0].legend(fontsize=6, ncol=2)
+    save(fig, FIGURES[3])
     return list(FIGURES)
 
 
@@ -105,8 +128,9 @@ def render(summary: dict, figure_names: list[str]) -> str:
          "## What was run", "",
          f"- Archive `{summary['archive']}` of `campaigns/conjecture.toml`, code {summary['git_commit'][:12]}: "
          f"{len(pts)} grid points (D_c × ω × rough/smooth at Γ {r['drive.gamma']}), "
-         f"{c.get('done', 0)} done cases, {c.get('failed', 0)} failed; {summary['case_s_total'] / 3600:.2f} "
-         "case-hours (divide by the workers for the wall time).",
+         f"{c.get('done', 0)} done cases, {c.get('failed', 0)} failed. Cost on this 2-core machine: "
+         f"{summary.get('wall_s', 0) / 60:.1f} min of wall time with {summary.get('workers', 1)} workers "
+         f"({summary['case_s_total'] / 3600:.2f} case-hours), other work running beside it.",
          f"- Each case: {r['grains.count']} grains, pre-shaken {r['init.preshake_periods']} periods, then "
          f"{r['run.periods']} periods of which the first {r['run.transient_periods']} are transient; the bed "
          f"measurements (docs/MEASUREMENTS.md) in {summary['phases']} phases per period over the window.",
