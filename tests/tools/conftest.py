@@ -94,19 +94,23 @@ def _run(cmd, cwd, timeout=600) -> subprocess.CompletedProcess:
     return p
 
 
-@pytest.fixture(scope="session")
-def campaign_archive(vibrobed, work) -> Path:
-    """A real 8-case campaign archive, swept with mpirun -n 3 (rank 0 schedules, 2 workers)."""
+def sweep(vibrobed: str, directory: Path, name: str, campaign_text: str) -> Path:
+    """A real archive of `campaign_text`, swept with mpirun -n 3 (rank 0 schedules, 2 workers) in `directory`."""
     mpirun = shutil.which("mpirun")
     if not mpirun:
         pytest.fail("mpirun not found on PATH (Debian: openmpi-bin)", pytrace=False)
-    d = work / "campaign"
-    d.mkdir()
-    (d / "toolstest.toml").write_text(CAMPAIGN)
-    out = d / "toolstest.h5"
-    _run([mpirun, "-n", "3", vibrobed, "sweep", "toolstest.toml", "--out", str(out)], cwd=d)
+    directory.mkdir()
+    (directory / f"{name}.toml").write_text(campaign_text)
+    out = directory / f"{name}.h5"
+    _run([mpirun, "-n", "3", vibrobed, "sweep", f"{name}.toml", "--out", str(out)], cwd=directory)
     assert out.is_file()
     return out
+
+
+@pytest.fixture(scope="session")
+def campaign_archive(vibrobed, work) -> Path:
+    """A real 8-case campaign archive."""
+    return sweep(vibrobed, work / "campaign", "toolstest", CAMPAIGN)
 
 
 @pytest.fixture(scope="session")
@@ -146,16 +150,7 @@ seed = 515151
 @pytest.fixture(scope="session")
 def generic_archive(vibrobed, work) -> Path:
     """A real 4-case archive of a grains.count × contact.gamma campaign (mpirun -n 3)."""
-    mpirun = shutil.which("mpirun")
-    if not mpirun:
-        pytest.fail("mpirun not found on PATH (Debian: openmpi-bin)", pytrace=False)
-    d = work / "generic"
-    d.mkdir()
-    (d / "generic.toml").write_text(GENERIC_CAMPAIGN)
-    out = d / "generic.h5"
-    _run([mpirun, "-n", "3", vibrobed, "sweep", "generic.toml", "--out", str(out)], cwd=d)
-    assert out.is_file()
-    return out
+    return sweep(vibrobed, work / "generic", "generic", GENERIC_CAMPAIGN)
 
 
 # Statuses of the partial copy: 5 done, 1 failed, 1 running (interrupted), 1 pending.

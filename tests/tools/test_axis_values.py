@@ -6,12 +6,10 @@ two apart independently of any label."""
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
 import pytest
 
-from conftest import SCENE, SHORT, _run
+from conftest import SCENE, SHORT, sweep
 from vibrobed.archive import open_archive
 from vibrobed.studies import paper_results
 
@@ -35,14 +33,7 @@ output = "axes.h5"
 
 @pytest.fixture(scope="module")
 def axes_archive(vibrobed, work):
-    mpirun = shutil.which("mpirun")
-    if not mpirun:
-        pytest.fail("mpirun not found on PATH (Debian: openmpi-bin)", pytrace=False)
-    d = work / "axis_values"
-    d.mkdir()
-    (d / "axes.toml").write_text(CAMPAIGN)
-    _run([mpirun, "-n", "3", vibrobed, "sweep", "axes.toml", "--out", str(d / "axes.h5")], cwd=d)
-    return d / "axes.h5"
+    return sweep(vibrobed, work / "axis_values", "axes", CAMPAIGN)
 
 
 def test_values_come_back_as_written(axes_archive):
