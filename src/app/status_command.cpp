@@ -17,6 +17,7 @@
 #include "shown.hpp"
 #include "vibrobed/archive/archive.hpp"
 #include "vibrobed/archive/bound_columns.hpp"
+#include "vibrobed/campaign/axis_text.hpp"
 #include "vibrobed/campaign/runner.hpp"
 #include "vibrobed/core/case_result.hpp"
 #include "vibrobed/core/measure/stationarity.hpp"
@@ -65,10 +66,13 @@ const char* DecisionName(int decision) {
   }
 }
 
-std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values) {
+// A boolean or string value as written in the campaign (tube.columns=false), not its stored index.
+std::string ParamLabel(const std::vector<std::string>& keys, const std::vector<double>& values,
+                       const campaign::AxisTexts& texts) {
   std::string label;
   for (std::size_t a = 0; a < keys.size() && a < values.size(); ++a) {
-    label += fmt::format("{}{}={:g}", label.empty() ? "" : " ", keys[a], values[a]);
+    label +=
+        fmt::format("{}{}={}", label.empty() ? "" : " ", keys[a], campaign::AxisValueText(texts, keys[a], values[a]));
   }
   return label.empty() ? "(single point)" : label;
 }
@@ -95,8 +99,8 @@ struct LastDecision {
 
 // I against its noise floor (docs/STATISTICS.md 6) and the soft model's limits per grid point.
 template <class GridValues>
-void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const std::vector<archive::Aggregate>& agg,
-                         const GridValues& grid_values) {
+void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const campaign::AxisTexts& texts,
+                         const std::vector<archive::Aggregate>& agg, const GridValues& grid_values) {
   bool any = false;
   for (const auto& r : agg) any = any || std::isfinite(r.I_noise_floor_mean);
   if (!any) return;  // schema 2, or no flow measured
@@ -107,7 +111,7 @@ void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const std::v
     const auto& r = agg[g];
     const double ratio = r.I_noise_floor_mean > 0 ? r.I_mean / r.I_noise_floor_mean : std::nan("");
     const bool above = std::isfinite(r.I_excess_sem) && r.I_excess_mean > 2.0 * r.I_excess_sem;
-    std::printf("  %-36s %-10s %-20s %-7s %-9s %-12s\n", ParamLabel(axis_keys, grid_values(g)).c_str(),
+    std::printf("  %-36s %-10s %-20s %-7s %-9s %-12s\n", ParamLabel(axis_keys, grid_values(g), texts).c_str(),
                 fmt::format("{:.0f}", r.I_noise_floor_mean).c_str(),
                 (PlusMinus(r.I_excess_mean, r.I_excess_sem) + (above ? " *" : "")).c_str(),
                 fmt::format("{:.2f}", ratio).c_str(), fmt::format("{:.2f}%", 100.0 * r.folded_fraction_mean).c_str(),
@@ -139,6 +143,7 @@ int PrintStatus(const std::string& path, bool json) {
     // From the case rows, not /aggregates: an interrupted campaign has none yet.
     std::vector<archive::Aggregate> agg = archive::ComputeAggregates(s, l.grid_points);
     const std::vector<double> grid = a.ReadColumn("grid/params");
+    const campaign::AxisTexts texts = campaign::ArchiveAxisTexts(a);
     std::array<int, kCaseStatusNames.size()> counts{};  // per status code
     for (int st : s.status) {
       if (st >= 0 && st < static_cast<int>(counts.size())) ++counts[static_cast<std::size_t>(st)];
@@ -232,13 +237,17 @@ int PrintStatus(const std::string& path, bool json) {
       for (std::size_t g = 0; g < agg.size(); ++g) {
         const auto& r = agg[g];
         const auto v = grid_values(g);
-        Json point = Json::object();
-        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) point[l.axis_keys[k]] = JsonNumber(v[k]);
+        Json point = Json::object(), point_text = Json::object();
+        for (std::size_t k = 0; k < l.axis_keys.size(); ++k) {
+          point[l.axis_keys[k]] = JsonNumber(v[k]);  // a boolean or string axis: its index (docs/ARCHIVE.md)
+          point_text[l.axis_keys[k]] = campaign::AxisValueText(texts, l.axis_keys[k], v[k]);
+        }
         Json row;
         row["grid_index"] = g;
         row["params"] = Json::array();
         for (std::size_t k = 0; k < l.axis_keys.size(); ++k) row["params"].push_back(JsonNumber(v[k]));
         row["point"] = point;
+        row["point_text"] = point_text;
         for (const archive::AggregateColumn& c : archive::AggregateColumns()) {
           if (c.field == archive::AggregateField(&archive::Aggregate::flags)) continue;  // by name, below
           const std::string key(archive::ColumnKey(c.name));
@@ -288,8 +297,8 @@ int PrintStatus(const std::string& path, bool json) {
       std::map<std::int64_t, std::vector<std::size_t>> by_point;
       for (std::size_t c : failed_cases) by_point[s.grid_index[c]].push_back(c);
       for (const auto& [g, cases] : by_point) {
-        std::printf("  %s: %zu failed\n", ParamLabel(l.axis_keys, grid_values(static_cast<std::size_t>(g))).c_str(),
-                    cases.size());
+        std::printf("  %s: %zu failed\n",
+                    ParamLabel(l.axis_keys, grid_values(static_cast<std::size_t>(g)), texts).c_str(), cases.size());
         for (std::size_t c : cases) std::printf("    case %zu: %s\n", c, s.reason[c].c_str());
       }
     }
@@ -316,7 +325,8 @@ int PrintStatus(const std::string& path, bool json) {
       const std::string memory = std::isfinite(r.memory_slope) ? fmt::format("{:+.2f}+-{:.2f} p{}", r.memory_slope,
                                                                              r.memory_slope_se, P(r.memory_p))
                                                                : "-";
-      std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s", ParamLabel(l.axis_keys, grid_values(g)).c_str(),
+      std::printf("  %-36s %-20s %-24s %-7s %-6s %-6s %-18s %-6s",
+                  ParamLabel(l.axis_keys, grid_values(g), texts).c_str(),
                   PlusMinus(r.delta_z_mean, r.delta_z_sem).c_str(), PlusMinus(r.I_mean, r.I_sem).c_str(),
                   fmt::format("{}/{}", r.done, r.failed).c_str(), P(r.delta_z_halves_p).c_str(),
                   P(r.I_halves_p).c_str(), memory.c_str(), FlagLetters(r.flags).c_str());
@@ -328,10 +338,10 @@ int PrintStatus(const std::string& path, bool json) {
       }
       std::printf("\n");
     }
-    PrintNoiseAndLimits(l.axis_keys, agg, grid_values);
+    PrintNoiseAndLimits(l.axis_keys, texts, agg, grid_values);
     {
       std::vector<std::string> labels;
-      for (std::size_t g = 0; g < agg.size(); ++g) labels.push_back(ParamLabel(l.axis_keys, grid_values(g)));
+      for (std::size_t g = 0; g < agg.size(); ++g) labels.push_back(ParamLabel(l.axis_keys, grid_values(g), texts));
       std::printf("%s", BedStatusText(bed, labels).c_str());
     }
     std::printf("\np(dz), p(I): the replicas' window-halves test (docs/STATISTICS.md 2.1); memory slope +- se and "

@@ -3,6 +3,7 @@ add_library(vibrobed_campaign STATIC
   adaptive.cpp
   adaptive_rounds.cpp
   archive_lock.cpp
+  axis_text.cpp
   build_info.cpp
   campaign_plan.cpp
   case_table.cpp

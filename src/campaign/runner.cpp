@@ -19,6 +19,7 @@
 #include "signals.hpp"
 #include "test_pause.hpp"
 #include "vibrobed/archive/archive.hpp"
+#include "vibrobed/campaign/axis_text.hpp"
 #include "vibrobed/campaign/build_info.hpp"
 #include "vibrobed/campaign/output_path.hpp"
 #include "where_filter.hpp"
@@ -135,7 +136,8 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
     // The selection and the overrides are checked before the archive is locked
     // or opened for writing: a refused rerun leaves no trace.
     auto check = [&](CampaignContext& c) -> std::string {
-      if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
+      if (!selection.where.empty())
+        where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys, AxisValueTexts(c.def)));
       for (std::int64_t id : selection.case_ids) {
         if (id < 0 || id >= c.layout.cases) {
           return "case id " + std::to_string(id) + " is not in the archive '" + archive_path + "' (0.." +

@@ -20,8 +20,10 @@ constexpr std::pair<const char*, const char*> kBuiltins[] = {
     {"gamma", "drive.gamma"}, {"omega", "drive.omega"}, {"dc", "tube.dc"}};
 }  // namespace
 
-WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys) {
+WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys,
+                                        const std::map<std::string, std::vector<std::string>>& axis_texts) {
   WhereVocabulary v;
+  v.axis_texts = axis_texts;
   auto add = [&v](const std::string& full, const std::string& short_name) {
     if (std::find(v.full.begin(), v.full.end(), full) == v.full.end()) v.full.push_back(full);
     auto& candidates = v.short_names[short_name];
@@ -75,6 +77,16 @@ class Lexer {
     if (start == pos_) Fail("expected a name or a number");
     return text_.substr(start, pos_ - start);
   }
+  // A word, or a quoted string ("flat" or 'flat') without its quotes.
+  std::string Value() {
+    SkipSpace();
+    if (pos_ >= text_.size() || (text_[pos_] != '"' && text_[pos_] != '\'')) return Word();
+    const std::size_t close = text_.find(text_[pos_], pos_ + 1);
+    if (close == std::string::npos) Fail("unterminated string");
+    const std::size_t start = pos_ + 1;
+    pos_ = close + 1;
+    return text_.substr(start, close - start);
+  }
   [[noreturn]] void Fail(const std::string& what) const {
     throw WhereError("--where '" + text_ + "': " + what + " at column " + std::to_string(pos_ + 1));
   }
@@ -83,6 +95,33 @@ class Lexer {
   const std::string& text_;
   std::size_t pos_ = 0;
 };
+}  // namespace
+
+namespace {
+// The number /grid/params stores for `value` of an axis with non-numeric values
+// (`texts`, by index): the index of a boolean or string, or a number as itself
+// when the axis also has numbers. A string matches quoted or bare ("flat", flat).
+double AxisValueIndex(const Lexer& lex, const std::string& variable, const std::string& op, const std::string& value,
+                      const std::vector<std::string>& texts) {
+  bool has_numbers = false;
+  std::string listed;
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    if (texts[i].empty()) {
+      has_numbers = true;
+      continue;
+    }
+    listed += (listed.empty() ? "" : ", ") + texts[i];
+    if (texts[i] == value) {
+      if (op != "==" && op != "!=") lex.Fail("'" + variable + "' = " + texts[i] + " compares only with == or !=");
+      return static_cast<double>(i);
+    }
+  }
+  char* end = nullptr;
+  const double number = std::strtod(value.c_str(), &end);
+  if (has_numbers && end != value.c_str() && *end == '\0') return number;
+  lex.Fail("'" + value + "' is not a value of " + variable + " (values: " + listed + (has_numbers ? ", numbers" : "") +
+           ")");
+}
 }  // namespace
 
 WhereFilter::WhereFilter(const std::string& expression, const WhereVocabulary& vocabulary) {
@@ -114,12 +153,16 @@ WhereFilter::WhereFilter(const std::string& expression, const WhereVocabulary& v
       }
     }
     if (term.op.empty()) lex.Fail("expected one of == != < <= > >=");
-    const std::string value = lex.Word();
-    char* end = nullptr;
-    term.value = std::strtod(value.c_str(), &end);
-    if (end == value.c_str() || *end != '\0') {
-      term.value = StatusCode(value);
-      if (term.variable != "status" || term.value < 0) lex.Fail("'" + value + "' is not a number");
+    const std::string value = lex.Value();
+    if (const auto texts = vocabulary.axis_texts.find(term.variable); texts != vocabulary.axis_texts.end()) {
+      term.value = AxisValueIndex(lex, term.variable, term.op, value, texts->second);
+    } else {
+      char* end = nullptr;
+      term.value = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0') {
+        term.value = StatusCode(value);
+        if (term.variable != "status" || term.value < 0) lex.Fail("'" + value + "' is not a number");
+      }
     }
     any_of_all_.back().push_back(term);
     if (lex.AtEnd()) break;

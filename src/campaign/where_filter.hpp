@@ -6,7 +6,8 @@
 // reserved). A short name (the last part of a key, and gamma, omega and dc
 // for the built-ins) works only when exactly one of those keys ends in it;
 // otherwise the expression is refused with the candidates.
-// Operators: == != < <= > >=.
+// Operators: == != < <= > >=. A boolean or string axis compares by value
+// (tube.columns==false, tube.walls=="flat" or flat), == and != only.
 #pragma once
 
 #include <functional>
@@ -32,10 +33,14 @@ using CaseVariables = std::map<std::string, double>;
 struct WhereVocabulary {
   std::vector<std::string> full;
   std::map<std::string, std::vector<std::string>> short_names;  // short -> candidate full names
+  // Axes with non-numeric values: each value's TOML text by index (the number
+  // /grid/params stores for it), "" for a number (see axis_text.hpp).
+  std::map<std::string, std::vector<std::string>> axis_texts;
 };
 
-// The vocabulary of a campaign with these axis keys.
-WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys);
+// The vocabulary of a campaign with these axis keys (and texts, AxisValueTexts).
+WhereVocabulary CampaignWhereVocabulary(const std::vector<std::string>& axis_keys,
+                                        const std::map<std::string, std::vector<std::string>>& axis_texts = {});
 
 // Variables of one case by full name: the built-ins, then the axes.
 CaseVariables CaseWhereVariables(const std::vector<std::string>& axis_keys, const std::vector<double>& params,

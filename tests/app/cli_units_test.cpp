@@ -7,6 +7,7 @@
 
 #include "progress.hpp"
 #include "rerun_overrides.hpp"
+#include "vibrobed/campaign/axis_text.hpp"
 #include "where_filter.hpp"
 
 namespace vibrobed::campaign {
@@ -95,6 +96,42 @@ TEST(WhereVocabulary, AnAxisOnTheBuiltinKeyIsNotAmbiguous) {
   const CaseVariables c = CaseWhereVariables(axes, {7, 18}, 7, 3, 18, 1, 3, 3);
   EXPECT_TRUE(WhereFilter("gamma==7 && dc==18 && replica==1 && status==failed", v).Matches(c));
   EXPECT_TRUE(WhereFilter("drive.gamma==5 || case==3", v).Matches(c));
+}
+
+// /grid/params stores a boolean or string axis value as its index: --where compares by value.
+TEST(WhereVocabulary, BooleanAndStringAxesMatchByValue) {
+  const std::vector<std::string> axes = {"tube.columns", "tube.walls"};
+  const WhereVocabulary v =
+      CampaignWhereVocabulary(axes, {{"tube.columns", {"true", "false"}}, {"tube.walls", {"discs", "flat"}}});
+  const CaseVariables no_columns_flat = CaseWhereVariables(axes, {1, 1}, 7, 3, 30, 0, 3, 2);
+  EXPECT_TRUE(WhereFilter("tube.columns==false", v).Matches(no_columns_flat));
+  EXPECT_FALSE(WhereFilter("tube.columns==true", v).Matches(no_columns_flat));
+  EXPECT_TRUE(WhereFilter("walls==\"flat\" && columns!=true", v).Matches(no_columns_flat));
+  EXPECT_TRUE(WhereFilter("tube.walls==flat", v).Matches(no_columns_flat));
+  EXPECT_TRUE(WhereFilter("tube.walls=='flat'", v).Matches(no_columns_flat));
+  EXPECT_FALSE(WhereFilter("tube.walls==discs", v).Matches(CaseWhereVariables(axes, {0, 1}, 7, 3, 30, 0, 1, 2)));
+  for (const char* bad : {"tube.columns==1", "tube.columns==maybe", "tube.walls==\"round\"", "tube.walls<flat",
+                          "tube.walls==\"flat"}) {
+    EXPECT_THROW(WhereFilter(bad, v), WhereError) << bad;
+  }
+  try {
+    WhereFilter f("tube.columns==maybe", v);
+    FAIL() << "a value not in the axis was accepted";
+  } catch (const WhereError& e) {
+    EXPECT_NE(std::string(e.what()).find("'maybe' is not a value of tube.columns (values: true, false)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A campaign's stored texts label its grid points: booleans and strings as written, numbers as {:g}.
+TEST(AxisText, NonNumericValuesReadAsWrittenNumbersAsBefore) {
+  const AxisTexts texts = {{"tube.walls", {"discs", "flat"}}, {"mixed", {"", "true"}}};
+  EXPECT_EQ(AxisValueText(texts, "tube.walls", 1), "flat");
+  EXPECT_EQ(AxisValueText(texts, "tube.walls", 2), "2");  // not an index of the axis: the number
+  EXPECT_EQ(AxisValueText(texts, "mixed", 1), "true");
+  EXPECT_EQ(AxisValueText(texts, "drive.gamma", 7.5), "7.5");
+  EXPECT_EQ(AxisValueText({}, "tube.walls", 1), "1");  // campaign text unreadable: today's numbers
 }
 
 TEST(RerunOverrides, RunControlKeys) {

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from vibrobed_app_tests import (CASES, DONE, EXIT_BAD_INPUT, EXIT_DONE, EXIT_SOME_FAILED, FAILED, FAILING_CASES, SUPERSEDED,
-                      TIMING_COLUMNS, read_group, same_bits, sha256, status_json, used_attempts, vibrobed)
+                      TIMING_COLUMNS, grid_campaign_text, read_group, same_bits, sha256, status_json, used_attempts,
+                      vibrobed)
 
 
 def test_forced_failure_is_recorded_and_the_rest_finish(failing_archive, reference):
@@ -177,4 +178,66 @@ def test_rerun_without_selection_is_refused(reference, tmp_path):
     r = vibrobed("rerun", archive, cwd=tmp_path, ranks=2)
     assert r.code == EXIT_BAD_INPUT, r
     assert "--failed, --case" in r.err, r
+    assert sha256(archive) == digest
+
+
+# A boolean and a string axis: /grid/params stores each value's index in its axis, which status
+# once printed as the value (tube.columns=1 for false) and --where demanded.
+TEXT_AXES = '"tube.columns" = [true, false]\n"tube.walls" = ["discs", "flat"]\n'
+
+
+@pytest.fixture(scope="module")
+def text_axes_archive(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("text_axes")
+    text = grid_campaign_text("text_axes", 1).replace('"drive.gamma" = [5.0, 7.0]\n"tube.dc" = [30.0, 18.0]\n',
+                                                      TEXT_AXES)
+    assert TEXT_AXES in text
+    campaign = directory / "text_axes.toml"
+    campaign.write_text(text)
+    archive = directory / "text_axes.h5"
+    r = vibrobed("sweep", campaign, "--out", archive, cwd=directory, ranks=2)
+    assert r.code == EXIT_DONE, r
+    return archive
+
+
+def test_status_shows_boolean_and_string_axis_values_as_written(text_axes_archive, tmp_path):
+    with h5py.File(text_axes_archive, "r") as f:
+        assert f["grid/params"][()].tolist() == [[0, 0], [0, 1], [1, 0], [1, 1]]  # stored as indices
+    st = vibrobed("status", text_axes_archive, cwd=tmp_path)
+    assert st.code == EXIT_DONE, st
+    for label in ("tube.columns=true tube.walls=discs", "tube.columns=false tube.walls=flat"):
+        assert label in st.out, st.out
+    assert "tube.columns=1" not in st.out and "tube.columns=0" not in st.out, st.out
+    s = status_json(text_axes_archive, tmp_path)
+    assert s["aggregates"][2]["point"] == {"tube.columns": 1, "tube.walls": 0}  # unchanged for readers
+    assert s["aggregates"][2]["point_text"] == {"tube.columns": "false", "tube.walls": "discs"}
+
+
+@pytest.mark.parametrize("expression, cases", [
+    ("tube.columns==false", [2, 3]),
+    ('columns==true && walls=="flat"', [1]),
+    ("tube.walls!=flat", [0, 2]),
+])
+def test_rerun_where_matches_boolean_and_string_axes_by_value(expression, cases, text_axes_archive, tmp_path):
+    archive = tmp_path / "text_where.h5"
+    shutil.copyfile(text_axes_archive, archive)
+    r = vibrobed("rerun", archive, "--where", expression, cwd=tmp_path, ranks=2)
+    assert r.code == EXIT_DONE, r
+    ids, _, run_rows, _ = used_attempts(archive)
+    assert sorted(int(c) for c, run in zip(ids, run_rows) if run == 1) == cases
+
+
+@pytest.mark.parametrize("expression, message", [
+    ("tube.columns==maybe", "'maybe' is not a value of tube.columns (values: true, false)"),
+    ("tube.columns==1", "'1' is not a value of tube.columns"),
+    ('tube.walls=="round"', "'round' is not a value of tube.walls (values: discs, flat)"),
+    ("tube.walls<flat", "compares only with == or !="),
+])
+def test_rerun_where_refuses_a_value_not_in_a_text_axis(expression, message, text_axes_archive, tmp_path):
+    archive = tmp_path / "text_bad_where.h5"
+    shutil.copyfile(text_axes_archive, archive)
+    digest = sha256(archive)
+    r = vibrobed("rerun", archive, "--where", expression, cwd=tmp_path, ranks=2)
+    assert r.code == EXIT_BAD_INPUT, r
+    assert message in r.err, r
     assert sha256(archive) == digest
