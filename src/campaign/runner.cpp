@@ -19,6 +19,7 @@
 #include "signals.hpp"
 #include "test_pause.hpp"
 #include "vibrobed/archive/archive.hpp"
+#include "vibrobed/campaign/axis_text.hpp"
 #include "vibrobed/campaign/build_info.hpp"
 #include "vibrobed/campaign/output_path.hpp"
 #include "where_filter.hpp"
@@ -63,7 +64,9 @@ std::string CheckSweepTarget(const std::string& path, const CampaignContext& ctx
 // reason (a bad --where throws WhereError).
 std::string CheckRerunSelection(const RerunSelection& selection, const std::string& archive_path, CampaignContext& c,
                                 std::optional<WhereFilter>& where, bool& physics) {
-  if (!selection.where.empty()) where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys));
+  if (!selection.where.empty()) {
+    where.emplace(selection.where, CampaignWhereVocabulary(c.layout.axis_keys, AxisValueTexts(c.def)));
+  }
   for (std::int64_t id : selection.case_ids) {
     if (id < 0 || id >= c.layout.cases) {
       return "case id " + std::to_string(id) + " is not in the archive '" + archive_path + "' (0.." +
