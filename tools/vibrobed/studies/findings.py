@@ -133,8 +133,8 @@ def claims(summary: dict) -> list[dict]:
     pairs = _pairs(pts)
     good = [(r, s) for r, s in pairs if _trusted(r, s)]
 
-    def difference(key_r, key_s=None):
-        return [_entry(_where(r), *_diff(r, s, key_r, key_s or key_r)) for r, s in good]
+    def difference(key):
+        return [_entry(_where(r), *_diff(r, s, key)) for r, s in good]
 
     out.append(_claim("Friction makes the inside denser: rough tube denser inside than smooth",
                       difference("packing_fraction_inside"), +1, len(pairs) - len(good),
@@ -143,7 +143,7 @@ def claims(summary: dict) -> list[dict]:
                       difference("granular_temperature_inside"), -1, len(pairs) - len(good),
                       "granular temperature inside, rough − smooth"))
     out.append(_claim("Without friction the level inside is higher: Δz smooth − rough > 0",
-                      [_entry(_where(r), *_diff(s, r, "delta_z", "delta_z")) for r, s in good], +1,
+                      [_entry(_where(r), *_diff(s, r, "delta_z")) for r, s in good], +1,
                       len(pairs) - len(good), "Δz smooth − rough"))
     t = trend(rough, "delta_z", "dc", ("omega",), +1)
     out.append({"title": "A thinner rough tube has a lower level inside: Δz rises with D_c",
@@ -155,19 +155,19 @@ def claims(summary: dict) -> list[dict]:
     return out
 
 
-def _diff(a: dict, b: dict, key_a: str, key_b: str) -> tuple:
+def _diff(a: dict, b: dict, key: str) -> tuple:
     """a[key] − b[key] over independent replica sets: (difference, combined sem)."""
-    def ms(p, key):
+    def ms(p):
         return (p["delta_z_mean"], p["delta_z_sem"]) if key == "delta_z" else (p[key]["mean"], p[key]["sem"])
-    (ma, sa), (mb, sb) = ms(a, key_a), ms(b, key_b)
+    (ma, sa), (mb, sb) = ms(a), ms(b)
     if None in (ma, sa, mb, sb):
         return None, None
     return ma - mb, math.hypot(sa, sb)
 
 
 def mass_balance(summary: dict) -> dict:
-    """The net flux through the mouth per period is zero in a stationary bed (the tube's top is above
-    the surface): the points where it is not, at p < SIGNIFICANCE."""
+    """The net flux through the mouth per period is zero in a stationary bed if grains pass only through
+    the mouth (docs/MEASUREMENTS.md §4): the points where it is not, at p < SIGNIFICANCE."""
     off = [p for p in summary["points"] if (p["mouth_flux_up"]["p"] or 1.0) < SIGNIFICANCE]
     return {"points": len(summary["points"]), "off": [f"{_where(p)}, {p['walls']}" for p in off]}
 

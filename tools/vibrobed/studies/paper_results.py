@@ -172,8 +172,7 @@ def claims(summary: dict) -> list[dict]:
 def floor_biased(points: list[dict]) -> bool:
     """The noise floor fails its own check: an unbiased floor leaves I − floor < −2 sem at about 2 % of the
     points by chance; more than 5 % of them (and more than one) means the floor is too high."""
-    below = [p for p in points if p.get("I_excess_mean") is not None and p.get("I_excess_sem")
-             and p["I_excess_mean"] < -2 * p["I_excess_sem"]]
+    below = [p for p in points if p.get("I_excess_sem") and _below_floor(p)]
     return len(below) > max(1, 0.05 * len(points))
 
 
