@@ -2,6 +2,7 @@
 // rows, the case summary, aggregates and single columns.
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <variant>
 
 #include "archive_handles.hpp"
@@ -97,6 +98,15 @@ CaseSummary Archive::ReadSummary() const {
   s.delta_z_halves_diff = ReadColumn("cases/delta_z_halves_diff");
   s.I_period_halves_diff = ReadColumn("cases/I_period_halves_diff");
   s.I_noise_floor = ReadColumn("cases/I_noise_floor");
+  if (layout_.schema_version >= 4) {
+    // Rows that extend copied from an archive before schema 4 have no plateau: their
+    // floor is the older block-sign estimate (docs/STATISTICS.md 6). It stays in the
+    // file, but is left out of the aggregates rather than averaged with the new one.
+    const std::vector<double> plateau = ReadColumn("cases/I_noise_plateau");
+    for (std::size_t c = 0; c < s.I_noise_floor.size() && c < plateau.size(); ++c) {
+      if (!std::isfinite(plateau[c])) s.I_noise_floor[c] = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
   s.folded_fraction = ReadColumn("cases/folded_fraction");
   s.containment_per_period = ReadColumn("cases/containment_per_period");
   s.stationarity_flags = AsInts(ReadColumn("cases/stationarity_flags"));

@@ -79,6 +79,7 @@ std::span<const ResultColumn> ResultColumns() {
       {"cases/I_noise_floor", Bind<&CaseResult::I_noise_floor>(), G::kMeasures},
       {"cases/I_noise_sd", Bind<&CaseResult::I_noise_sd>(), G::kMeasures},
       {"cases/I_noise_walk", Bind<&CaseResult::I_noise_walk>(), G::kMeasures},
+      {"cases/I_noise_plateau", Bind<&CaseResult::I_noise_plateau>(), G::kMeasures},
       // The summary spells the bits out by name ("stationarity").
       {"cases/stationarity_flags", Bind<&CaseResult::stationarity_flags>()},
       {"cases/flow_jx", Bind<&CaseResult::flow_jx>()},

@@ -243,6 +243,7 @@ class CaseRun {
     result_.I_noise_floor = floor.floor;
     result_.I_noise_sd = floor.sd;
     result_.I_noise_walk = floor.walk;
+    result_.I_noise_plateau = floor.plateau_fraction;
     result_.flow_nx = flow.nx();
     result_.flow_nz = flow.nz();
     result_.flow_cell = flow.cell_size();

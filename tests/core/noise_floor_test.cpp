@@ -1,6 +1,7 @@
 // The noise floor of I (noise_floor.hpp, docs/STATISTICS.md §6) on synthetic
-// crossing data: the closed form of the walk, pure diffusion at its floor, a
-// prescribed loop flow on top giving the loop's strength, and the tracker's wiring.
+// crossing data: the closed forms (walk, Skellam), the structure function's
+// expectation, pure diffusion and pure caging at their floor, a prescribed loop
+// flow on top giving the loop's strength, grouping, and the tracker's wiring.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,77 +35,196 @@ TEST(WalkMeanAbs, LargeWalksApproachTheGaussian) {
   }
 }
 
-// Synthetic window: `faces` faces over `periods` periods. Each period a face gets
-// k independent fair +-1 crossings, k uniform in 0..2 * mean_k; faces in `loop`
-// get `loop_flow` extra crossings of sign +1 every period (a steady loop).
-struct Synthetic {
-  std::vector<double> sum, sum_sq;
-  std::vector<long> gross;
-  double I = 0.0, loop_strength = 0.0;
-};
-Synthetic Make(int faces, int periods, int mean_k, int loop_faces, int loop_flow, std::uint64_t seed) {
-  Random rng(seed);
-  Synthetic s;
-  s.sum.assign(faces, 0.0);
-  s.sum_sq.assign(faces, 0.0);
-  s.gross.assign(faces, 0);
-  for (int f = 0; f < faces; ++f) {
-    for (int p = 0; p < periods; ++p) {
-      const int k = static_cast<int>(rng.Uniform() * (2 * mean_k + 1));
-      long a = 0;
-      for (int c = 0; c < k; ++c) a += rng.Uniform() < 0.5 ? 1 : -1;
-      s.gross[f] += k;
-      if (f < loop_faces) {
-        a += loop_flow;
-        s.gross[f] += loop_flow;
-      }
-      s.sum[f] += a;
-      s.sum_sq[f] += static_cast<double>(a * a);
-    }
-    s.I += std::abs(s.sum[f]);
+// E|X - Y| by summing the two Poisson laws of mean V / 2 term by term.
+double SkellamBySummation(double v) {
+  const double mu = v / 2.0;
+  const int terms = static_cast<int>(mu + 20.0 * std::sqrt(mu) + 40.0);
+  std::vector<double> pmf(terms);
+  for (int k = 0; k < terms; ++k) pmf[k] = std::exp(-mu + k * std::log(mu) - std::lgamma(k + 1.0));
+  double sum = 0.0;
+  for (int x = 0; x < terms; ++x) {
+    for (int y = 0; y < terms; ++y) sum += std::abs(x - y) * pmf[x] * pmf[y];
   }
-  s.loop_strength = static_cast<double>(loop_faces) * loop_flow * periods;
-  return s;
+  return sum;
 }
 
-// Pure diffusion: I sits at its floor within 3 sd of I (sd from the estimate
-// itself, ~1.7 % of the floor for 2000 faces) over independent windows.
+TEST(SkellamMeanAbs, MatchesTheLawTermByTermAndItsLimits) {
+  for (double v : {0.01, 0.3, 1.0, 4.0, 30.0, 200.0}) EXPECT_NEAR(SkellamMeanAbs(v), SkellamBySummation(v), 1e-9 * (1 + v)) << v;
+  EXPECT_EQ(SkellamMeanAbs(0.0), 0.0);
+  EXPECT_NEAR(SkellamMeanAbs(1e-6) / 1e-6, 1.0, 1e-5);  // a net of 0 or +-1: E|N| = Var N
+  // Either side of the switch to the asymptotic series at 500.
+  for (double v : {499.0, 501.0, 1e4}) {
+    EXPECT_NEAR(SkellamMeanAbs(v) / std::sqrt(2.0 * v / std::numbers::pi), 1.0 - 1.0 / (8.0 * v) - 3.0 / (128.0 * v * v), 1e-8);
+  }
+}
+
+// Synthetic windows, period-major nets [p * faces + f].
+struct Window {
+  int faces = 0, periods = 0;
+  std::vector<int> nets;
+  std::vector<long> gross;
+  double I = 0.0;
+  void Finish() {
+    gross.assign(faces, 0);
+    I = 0.0;
+    for (int f = 0; f < faces; ++f) {
+      long net = 0;
+      for (int p = 0; p < periods; ++p) {
+        net += nets[p * faces + f];
+        gross[f] += std::labs(nets[p * faces + f]);
+      }
+      I += std::labs(net);
+    }
+  }
+};
+
+// Diffusion: each period a face gets k independent fair +-1 crossings, k uniform in
+// 0..2 mean_k, so that Var N(L) = mean_k L. Faces below `loop_faces` get `loop_flow`
+// extra crossings of sign +1 every period (a steady loop).
+Window Diffusion(int faces, int periods, int mean_k, int loop_faces, int loop_flow, std::uint64_t seed) {
+  Random rng(seed);
+  Window w{faces, periods, std::vector<int>(static_cast<std::size_t>(faces) * periods, 0), {}, 0.0};
+  for (int p = 0; p < periods; ++p) {
+    for (int f = 0; f < faces; ++f) {
+      const int k = static_cast<int>(rng.Uniform() * (2 * mean_k + 1));
+      int a = 0;
+      for (int c = 0; c < k; ++c) a += rng.Uniform() < 0.5 ? 1 : -1;
+      w.nets[p * faces + f] = a + (f < loop_faces ? loop_flow : 0);
+    }
+  }
+  w.Finish();
+  return w;
+}
+
+// Cages: a face's net is the change of an occupancy O(t), independent and uniform
+// in -m..m at every strobe, so N(t) = O(t) - O(0) stays bounded: V(L) = 2 Var O for all L.
+Window Cages(int faces, int periods, int m, std::uint64_t seed) {
+  Random rng(seed);
+  Window w{faces, periods, std::vector<int>(static_cast<std::size_t>(faces) * periods, 0), {}, 0.0};
+  std::vector<int> occupancy(faces);
+  auto draw = [&] { return static_cast<int>(rng.Uniform() * (2 * m + 1)) - m; };
+  for (int f = 0; f < faces; ++f) occupancy[f] = draw();
+  for (int p = 0; p < periods; ++p) {
+    for (int f = 0; f < faces; ++f) {
+      const int next = draw();
+      w.nets[p * faces + f] = next - occupancy[f];
+      occupancy[f] = next;
+    }
+  }
+  w.Finish();
+  return w;
+}
+
+std::vector<int> OneGroup(int faces) { return std::vector<int>(faces, 0); }
+
+// The drift-corrected structure function of diffusion has expectation b L (1 - L / P).
+TEST(StructureFunction, DiffusionHasItsAnalyticExpectation) {
+  const Window w = Diffusion(4000, 40, 3, 0, 0, 5);
+  const std::vector<int> lags = NoiseFloorLags(40);
+  ASSERT_EQ(lags.front(), 2);
+  ASSERT_EQ(lags.back(), 20);
+  std::vector<double> mean(lags.size(), 0.0);
+  for (int f = 0; f < w.faces; ++f) {
+    const std::vector<double> v = StructureFunction(w.nets, w.faces, f, lags);
+    for (std::size_t l = 0; l < lags.size(); ++l) mean[l] += v[l] / w.faces;
+  }
+  for (std::size_t l = 0; l < lags.size(); ++l) {
+    const double expected = 3.0 * lags[l] * (1.0 - lags[l] / 40.0);
+    EXPECT_NEAR(mean[l] / expected, 1.0, 0.03) << "lag " << lags[l];
+  }
+}
+
+// Pure diffusion: I sits at its floor within 3 sd of I over independent windows.
 TEST(NoiseFloor, PureDiffusionGivesIAtItsFloor) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const Synthetic s = Make(2000, 60, 3, 0, 0, seed);
-    const NoiseFloor nf = EstimateNoiseFloor(s.sum, s.sum_sq, s.gross, 60);
+    const Window w = Diffusion(2000, 60, 3, 0, 0, seed);
+    const NoiseFloor nf = EstimateNoiseFloor(w.nets, OneGroup(w.faces), w.gross);
     ASSERT_GT(nf.floor, 0.0);
-    EXPECT_NEAR(s.I, nf.floor, 3.0 * nf.sd) << "seed " << seed;
+    EXPECT_NEAR(w.I, nf.floor, 3.0 * nf.sd) << "seed " << seed;
     EXPECT_LT(nf.sd / nf.floor, 0.02);
-    // Independent crossings: the walk bound is the same floor (to the Gaussian's accuracy).
-    EXPECT_NEAR(nf.walk, nf.floor, 0.02 * nf.floor);
+    EXPECT_LT(nf.plateau_fraction, 0.1);
   }
 }
 
-// A steady loop over 100 of the 2000 faces, 2 crossings a period: I - floor is
-// the loop's strength, less the loop faces' own noise floor (their |net| is the
-// flow, their noise adds to I only at second order). Tolerance: that floor plus 3 sd.
+// Pure caging: the window's net is bounded, I does not grow with P. Random block
+// signs would take every cage for diffusion (about 6 times too high a floor here);
+// the plateau keeps the floor within the law-shape error of the Skellam form (a
+// difference of two uniform occupancies is flatter than Skellam: 0.9 of E|N| at m = 1).
+TEST(NoiseFloor, PureCagingGivesIAtItsFloor) {
+  for (int m : {1, 2}) {
+    const Window w = Cages(2000, 60, m, 11);
+    const NoiseFloor nf = EstimateNoiseFloor(w.nets, OneGroup(w.faces), w.gross);
+    EXPECT_NEAR(nf.floor / w.I, 1.0, 0.12) << "m = " << m;
+    EXPECT_GT(nf.plateau_fraction, 0.9);
+  }
+}
+
+// A steady loop over 100 of the 2000 faces, 2 crossings a period: I - floor is the
+// loop's strength, less the loop faces' own noise floor (their |net| is the flow,
+// their noise adds to I only at second order). Tolerance: that floor plus 3 sd.
 TEST(NoiseFloor, LoopFlowOnTopGivesTheLoopStrength) {
-  const int periods = 60, loop_faces = 100;
-  const Synthetic s = Make(2000, periods, 3, loop_faces, 2, 7);
-  const NoiseFloor nf = EstimateNoiseFloor(s.sum, s.sum_sq, s.gross, periods);
-  // Per-period variance of a face: E k = 3 fair steps.
+  const int periods = 60, loop_faces = 100, loop_flow = 2;
+  const Window w = Diffusion(2000, periods, 3, loop_faces, loop_flow, 7);
+  const NoiseFloor nf = EstimateNoiseFloor(w.nets, OneGroup(w.faces), w.gross);
+  const double loop_strength = static_cast<double>(loop_faces) * loop_flow * periods;
   const double loop_noise = loop_faces * std::sqrt(2.0 * periods * 3.0 / std::numbers::pi);
-  EXPECT_NEAR(s.I - nf.floor, s.loop_strength, loop_noise + 3.0 * nf.sd);
-  EXPECT_LT(std::abs(s.I - nf.floor - s.loop_strength) / s.loop_strength, 0.12);
-  // The excess is significant: > 10 sd.
-  EXPECT_GT((s.I - nf.floor) / nf.sd, 10.0);
+  EXPECT_NEAR(w.I - nf.floor, loop_strength, loop_noise + 3.0 * nf.sd);
+  EXPECT_LT(std::abs(w.I - nf.floor - loop_strength) / loop_strength, 0.12);
+  EXPECT_GT((w.I - nf.floor) / nf.sd, 10.0);
   // Without the loop the same faces are at the floor.
-  const Synthetic d = Make(2000, periods, 3, 0, 0, 7);
-  const NoiseFloor nd = EstimateNoiseFloor(d.sum, d.sum_sq, d.gross, periods);
+  const Window d = Diffusion(2000, periods, 3, 0, 0, 7);
+  const NoiseFloor nd = EstimateNoiseFloor(d.nets, OneGroup(d.faces), d.gross);
   EXPECT_LT(std::abs(d.I - nd.floor), 3.0 * nd.sd);
 }
 
-TEST(NoiseFloor, OnePeriodHasNoFloor) {
-  const NoiseFloor nf = EstimateNoiseFloor({1.0}, {1.0}, {1}, 1);
+// Caged and diffusing faces side by side: pooled into one group the shared shape is
+// wrong for both (floor about 30 % high); in their own groups each is at its floor.
+TEST(NoiseFloor, GroupsKeepCagesAndDiffusionApart) {
+  const Window c = Cages(1000, 60, 2, 3), d = Diffusion(1000, 60, 3, 0, 0, 4);
+  Window w{2000, 60, std::vector<int>(2000 * 60), {}, 0.0};
+  for (int p = 0; p < 60; ++p) {
+    for (int f = 0; f < 1000; ++f) {
+      w.nets[p * 2000 + f] = c.nets[p * 1000 + f];
+      w.nets[p * 2000 + 1000 + f] = d.nets[p * 1000 + f];
+    }
+  }
+  w.Finish();
+  std::vector<int> groups(2000, 0);
+  for (int f = 1000; f < 2000; ++f) groups[f] = 1;
+  const NoiseFloor pooled = EstimateNoiseFloor(w.nets, OneGroup(2000), w.gross);
+  const NoiseFloor grouped = EstimateNoiseFloor(w.nets, groups, w.gross);
+  EXPECT_GT(pooled.floor / w.I, 1.2);
+  EXPECT_NEAR(grouped.floor / w.I, 1.0, 0.08);
+}
+
+// The floor is estimated from the same window as I; sd still describes how far I -
+// floor scatters over independent diffusive windows (rms of (I - floor) / sd near 1:
+// 1.04 measured), and the floor's mean bias is about -1 %.
+TEST(NoiseFloor, ExcessScattersBySd) {
+  double sum_z2 = 0.0, sum_ratio = 0.0;
+  const int windows = 40;
+  for (int s = 1; s <= windows; ++s) {
+    const Window w = Diffusion(1000, 60, 3, 0, 0, static_cast<std::uint64_t>(100 + s));
+    const NoiseFloor nf = EstimateNoiseFloor(w.nets, OneGroup(w.faces), w.gross);
+    const double z = (w.I - nf.floor) / nf.sd;
+    sum_z2 += z * z;
+    sum_ratio += nf.floor / w.I;
+  }
+  const double rms = std::sqrt(sum_z2 / windows);
+  EXPECT_GT(rms, 0.75);
+  EXPECT_LT(rms, 1.35);
+  EXPECT_NEAR(sum_ratio / windows, 1.0, 0.025);
+}
+
+TEST(NoiseFloor, TooShortAWindowHasNoFloor) {
+  EXPECT_EQ(NoiseFloorLags(3), std::vector<int>{2});  // the shortest window with a floor
+  const Window w = Diffusion(10, 2, 1, 0, 0, 1);
+  const NoiseFloor nf = EstimateNoiseFloor(w.nets, OneGroup(10), w.gross);
   EXPECT_TRUE(std::isnan(nf.floor));
   EXPECT_TRUE(std::isnan(nf.sd));
-  EXPECT_DOUBLE_EQ(nf.walk, 1.0);
+  double walk = 0.0;
+  for (long n : w.gross) walk += WalkMeanAbs(n);
+  EXPECT_DOUBLE_EQ(nf.walk, walk);
 }
 
 // The tracker's wiring, with one grain on the default 15 x 23 grid of 6-cells.
@@ -112,6 +232,20 @@ SceneDef Grid() {
   SceneDef s;
   s.grains.count = 1;
   return s;
+}
+
+TEST(FlowTrackerNoise, FacesAreGroupedByDepth) {
+  FlowTracker t(Grid());
+  ASSERT_EQ(t.nx(), 15);
+  ASSERT_EQ(t.nz(), 23);
+  const std::vector<int>& g = t.face_group();
+  ASSERT_EQ(g.size(), t.faces());
+  const std::size_t nv = 23 * 14;
+  EXPECT_EQ(g[0], 0);                    // vertical, row 0
+  EXPECT_EQ(g[2 * 14], 2);               // vertical, row 2: rows 2-3 together
+  EXPECT_EQ(g[14], 0);                   // vertical, row 1: rows 0-1 together
+  EXPECT_EQ(g[nv], 1);                   // horizontal, between rows 0 and 1
+  EXPECT_EQ(g[nv + 2 * 15], 3);          // horizontal, between rows 2 and 3
 }
 
 // A grain rattling across one face 10 times a period: many gross crossings, no
@@ -136,8 +270,8 @@ TEST(FlowTrackerNoise, RattlingGrainHasNoFloorButAWalkBound) {
 }
 
 // The bed's 2T motion: a grain pushed over a face in one period and back in the
-// next. Single periods would see a net of +-1 every period (a floor of
-// sqrt(2 P / pi)); the tracker's blocks of two periods see none.
+// next. Single-period nets are +-1 every period; over the even lags the structure
+// function sees none of it.
 TEST(FlowTrackerNoise, PeriodDoublingIsNotNoise) {
   FlowTracker t(Grid());
   std::vector<double> x{29.0}, z{40.0};
@@ -147,15 +281,10 @@ TEST(FlowTrackerNoise, PeriodDoublingIsNotNoise) {
     t.Track(x, z);
     t.Strobe(x, z);
   }
-  ASSERT_EQ(FlowTracker::kFloorBlockPeriods, 2u);
+  EXPECT_EQ(t.period_nets().size(), 20 * t.faces());
   const NoiseFloor nf = t.EstimateFloor();
   EXPECT_EQ(t.I(), 0.0);
   EXPECT_EQ(nf.floor, 0.0);
-  // An odd window: the last period is a block of its own, and now the floor sees it.
-  x[0] = 31.0;
-  t.Track(x, z);
-  t.Strobe(x, z);
-  EXPECT_GT(t.EstimateFloor().floor, 0.0);
 }
 
 // A grain going once round a 2 x 2 block of cells every period: I = 4 faces x
@@ -176,8 +305,8 @@ TEST(FlowTrackerNoise, SteadyLoopIsAllSignal) {
   }
   const NoiseFloor nf = t.EstimateFloor();
   EXPECT_EQ(t.I(), 4.0 * periods);
-  EXPECT_EQ(nf.floor, 0.0);
-  EXPECT_EQ(nf.sd, 0.0);
+  EXPECT_NEAR(nf.floor, 0.0, 1e-12);
+  EXPECT_NEAR(nf.sd, 0.0, 1e-12);
   // n crossings all one way: the walk bound takes them for noise, E|S_n| < n each.
   EXPECT_DOUBLE_EQ(nf.walk, 4.0 * WalkMeanAbs(periods));
   EXPECT_LT(nf.walk, t.I());

@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 
 import reliability_helpers as rh
+import vibrobed.archive as va
 
 
 def as_schema_2(path):
@@ -28,7 +29,7 @@ def test_schema_2_archive_is_unchecked_then_extended_with_checksums(reference, t
     r = rh.vibrobed("extend", archive, grown, cwd=tmp_path, ranks=2)
     assert r.code == rh.EXIT_DONE, r
     with h5py.File(archive, "r") as f:
-        assert int(f.attrs["schema_version"]) == 3
+        assert int(f.attrs["schema_version"]) == va.SCHEMA_VERSION
         assert (f["cases/row_checksum"][()] != 0).all()  # every row committed, every row checksummed
     r = rh.vibrobed("verify", archive, cwd=tmp_path)
     assert r.code == rh.EXIT_DONE and "16 of 16 committed case rows match" in r.err, r

@@ -41,6 +41,12 @@ def test_reader_knows_which_datasets_are_new_in_version_3():
     assert since_3 and set(va.SINCE_3) == since_3, sorted(set(va.SINCE_3) ^ since_3)
 
 
+def test_reader_knows_which_datasets_are_new_in_version_4():
+    text = (ROOT / "src" / "archive" / "schema.cpp").read_text()
+    since_4 = set(re.findall(r'\{"([a-z_]+/[A-Za-z_]+)",[^{}]*?, 4\}', text, re.S))
+    assert since_4 and set(va.SINCE_4) == since_4, sorted(set(va.SINCE_4) ^ since_4)
+
+
 def test_archive_md_documents_every_dataset():
     doc = (ROOT / "docs" / "ARCHIVE.md").read_text()
     missing = [n for n in schema_cpp() if f"`{n}`" not in doc and f"`{n.split('/')[1]}`" not in doc]

@@ -49,6 +49,10 @@ def compute_aggregates(self) -> dict[str, np.ndarray]:
     modified = np.nan_to_num(self.case("modified")).astype(int) if self.schema_version >= 2 else \
         np.zeros(self.n_cases, dtype=int)
     floor, folded = self.case("I_noise_floor"), self.case("folded_fraction")
+    if self.schema_version >= 4:
+        # Rows extend copied from an archive before schema 4 carry the older floor (no plateau):
+        # left out, as src/archive/archive_read.cpp does.
+        floor = np.where(np.isfinite(self.case("I_noise_plateau")), floor, np.nan)
     contained = self.case("containment_per_period")
     for g in range(G):
         mine = gi == g

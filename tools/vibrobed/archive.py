@@ -37,8 +37,8 @@ from .geometry import _GEOMETRY_KEYS, Geometry, flatten as _flatten
 from .schema import *  # noqa: F401,F403  (the schema's names stay importable from vibrobed.archive)
 from .aggregates import LIMIT_AGGREGATES
 from .schema import (ADAPTIVE_DATASETS, ADAPTIVE_DECISIONS, ATTEMPT_OUTCOMES, AXIS_LABELS, BED_SCHEMA,
-                     CHECKSUM_SINCE_3, FORMAT_NAME, INT_ATTRIBUTES, PROVENANCE_TEXTS, SCHEMA, SCHEMA_VERSION, SINCE_2,
-                     SINCE_3, SNAPSHOT_DATASETS, STRING_ATTRIBUTES, _bed_schema, stationarity_names)
+                     CHECKSUM_SINCE_3, FORMAT_NAME, INT_ATTRIBUTES, PROVENANCE_TEXTS, SCHEMA, SCHEMA_VERSION,
+                     SNAPSHOT_DATASETS, STRING_ATTRIBUTES, _bed_schema, newer_than, stationarity_names)
 from .stats import format_mean_sem, mean_sem, student_two_sided_p  # noqa: F401  (public since schema 2)
 
 class ArchiveError(Exception):
@@ -227,7 +227,7 @@ class Archive:
                 raise ArchiveError(f"'{self.path}' is not an adaptive campaign (no /adaptive decisions)")
             if name in CHECKSUM_SINCE_3 and self.schema_version < 3:
                 return np.zeros(self.n_cases, dtype=np.uint64)
-            if (name in SINCE_2 and self.schema_version < 2) or (name in SINCE_3 and self.schema_version < 3):
+            if newer_than(name, self.schema_version):
                 n = self.grid_points if name.startswith("aggregates/") else self.n_cases
                 return np.full(n, np.nan)
             if name in BED_SCHEMA and self.schema_version < _bed_schema.SINCE:

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from .archive import SCHEMA, SINCE_2, SINCE_3, Archive
+from .archive import SCHEMA, Archive, newer_than
 
 # Columns every version-1 archive has (Archive() refuses a file without them).
 REQUIRED_COLUMNS = ("case_id", "grid_index", "replica", "seed", "status", "gamma", "omega", "dc")
@@ -53,8 +53,7 @@ def _documented_1d_columns() -> list[str]:
 def missing_columns(a: Archive) -> list[str]:
     """Documented 1-D per-case columns that this archive does not have."""
     present = set(per_case_columns(a))
-    newer = set(SINCE_2 if a.schema_version < 2 else ()) | set(SINCE_3 if a.schema_version < 3 else ())
-    return [c for c in _documented_1d_columns() if c not in present and "cases/" + c not in newer]
+    return [c for c in _documented_1d_columns() if c not in present and not newer_than("cases/" + c, a.schema_version)]
 
 
 def axis_values(a: Archive) -> np.ndarray:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from . import bed_schema as _bed_schema
 
 FORMAT_NAME = "vibrobed-archive"
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 
 # Bits of aggregates/flags (include/vibrobed/archive/archive.hpp AggregateFlag,
@@ -119,6 +119,7 @@ SCHEMA = {
     "cases/I_noise_floor": ("cases", "grains"),
     "cases/I_noise_sd": ("cases", "grains"),
     "cases/I_noise_walk": ("cases", "grains"),
+    "cases/I_noise_plateau": ("cases", "1"),
     "cases/stationarity_flags": ("cases", "bits"),
     "cases/flow_jx": ("cases,flow_nz,flow_nx", "grains"),
     "cases/flow_jz": ("cases,flow_nz,flow_nx", "grains"),
@@ -211,6 +212,9 @@ SINCE_3 = ("cases/I_noise_floor", "cases/I_noise_sd", "cases/I_noise_walk", "cas
            "cases/containment_per_period", "aggregates/I_noise_floor_mean", "aggregates/I_excess_mean",
            "aggregates/I_excess_sem", "aggregates/folded_fraction_mean", "aggregates/containment_per_period_mean",
            "cases/row_checksum")
+# New in schema version 4 (since = 4): the caged share of the noise floor (the floor itself
+# changed meaning in 4: structure functions instead of block signs, docs/STATISTICS.md §6).
+SINCE_4 = ("cases/I_noise_plateau",)
 # New in schema version 3: the bed measurements (vibrobed.bed_schema), kept apart from SCHEMA because
 # src/archive/bed_columns.cpp generates them; read as missing values from older archives.
 BED_SCHEMA = _bed_schema.schema()
@@ -223,3 +227,9 @@ PROVENANCE_TEXTS = ("provenance/campaign_text", "provenance/scene_text")
 
 # Short labels of well-known axis keys, for titles and tables.
 AXIS_LABELS = {"drive.gamma": "Γ", "drive.omega": "ω", "tube.dc": "Dc"}
+
+
+def newer_than(name: str, version: int) -> bool:
+    """True where dataset `name` is newer than an archive of schema `version` (read as missing)."""
+    return ((name in SINCE_2 and version < 2) or (name in SINCE_3 and version < 3) or
+            (name in SINCE_4 and version < 4))

@@ -23,7 +23,7 @@ struct ArchiveHandles;
 }  // namespace detail
 
 inline constexpr const char* kFormatName = "vibrobed-archive";
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 // The first schema whose case seeds derive from the case's parameters, not its
 // position: older archives are read, never continued or extended.
 inline constexpr int kStableSeedsSchemaVersion = 2;

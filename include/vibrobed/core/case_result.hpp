@@ -96,6 +96,7 @@ struct CaseResult {
   double I_noise_floor = std::numeric_limits<double>::quiet_NaN();
   double I_noise_sd = std::numeric_limits<double>::quiet_NaN();
   double I_noise_walk = std::numeric_limits<double>::quiet_NaN();
+  double I_noise_plateau = std::numeric_limits<double>::quiet_NaN();  // caged share of the floor's variance
   // StationarityFlag bits of delta z, and of the per-period I shifted by kIFlagShift.
   std::uint32_t stationarity_flags = 0;
   int flow_nx = 0, flow_nz = 0;

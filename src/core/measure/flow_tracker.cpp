@@ -26,9 +26,13 @@ FlowTracker::FlowTracker(const SceneDef& scene) {
   period_vertical_ = vertical_;
   period_horizontal_ = horizontal_;
   face_gross_.assign(vertical_.size() + horizontal_.size(), 0);
-  face_net_sum_.assign(face_gross_.size(), 0.0);
-  face_net_sum_sq_ = face_net_sum_;
-  block_net_.assign(face_gross_.size(), 0);
+  // Groups of the noise floor: vertical and horizontal faces of kFloorGroupRows rows each.
+  for (std::size_t k = 0; k < vertical_.size(); ++k) {
+    face_group_.push_back(2 * static_cast<int>(k / static_cast<std::size_t>(nx_ - 1) / kFloorGroupRows));
+  }
+  for (std::size_t k = 0; k < horizontal_.size(); ++k) {
+    face_group_.push_back(2 * static_cast<int>(k / static_cast<std::size_t>(nx_) / kFloorGroupRows) + 1);
+  }
   disp_x_.assign(CellIndex(nz_, nx_, 0), 0.0);
   disp_z_ = disp_x_;
 }
@@ -91,11 +95,8 @@ void FlowTracker::Strobe(const std::vector<double>& x, const std::vector<double>
   for (long f : period_horizontal_) sum += std::labs(f);
   period_I_.push_back(static_cast<double>(sum));
   period_gross_.push_back(static_cast<double>(period_gross_count_));
-  const std::size_t nv = period_vertical_.size();
-  for (std::size_t f = 0; f < face_net_sum_.size(); ++f) {
-    block_net_[f] += f < nv ? period_vertical_[f] : period_horizontal_[f - nv];
-  }
-  if (period_I_.size() % kFloorBlockPeriods == 0) CloseFloorBlock();
+  for (long f : period_vertical_) period_nets_.push_back(static_cast<int>(f));
+  for (long f : period_horizontal_) period_nets_.push_back(static_cast<int>(f));
   std::fill(period_vertical_.begin(), period_vertical_.end(), 0);
   std::fill(period_horizontal_.begin(), period_horizontal_.end(), 0);
   period_gross_count_ = 0;
@@ -117,28 +118,8 @@ double FlowTracker::I() const {
   return static_cast<double>(sum);
 }
 
-void FlowTracker::CloseFloorBlock() {
-  for (std::size_t f = 0; f < block_net_.size(); ++f) {
-    const double a = static_cast<double>(block_net_[f]);
-    face_net_sum_[f] += a;
-    face_net_sum_sq_[f] += a * a;
-  }
-  std::fill(block_net_.begin(), block_net_.end(), 0);
-  ++floor_blocks_;
-}
-
-// An odd window's last period is a block of its own, counted only here (the tracker stays as it is).
 NoiseFloor FlowTracker::EstimateFloor() const {
-  if (period_I_.size() % kFloorBlockPeriods == 0) {
-    return EstimateNoiseFloor(face_net_sum_, face_net_sum_sq_, face_gross_, floor_blocks_);
-  }
-  std::vector<double> sum = face_net_sum_, sum_sq = face_net_sum_sq_;
-  for (std::size_t f = 0; f < block_net_.size(); ++f) {
-    const double a = static_cast<double>(block_net_[f]);
-    sum[f] += a;
-    sum_sq[f] += a * a;
-  }
-  return EstimateNoiseFloor(sum, sum_sq, face_gross_, floor_blocks_ + 1);
+  return EstimateNoiseFloor(period_nets_, face_group_, face_gross_);
 }
 
 void FlowTracker::FlowField(std::vector<double>& jx, std::vector<double>& jz) const {

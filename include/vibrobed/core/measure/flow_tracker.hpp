@@ -39,12 +39,16 @@ class FlowTracker {
   double I() const;
   const std::vector<double>& I_per_period() const { return period_I_; }
   const std::vector<double>& gross_per_period() const { return period_gross_; }
-  // I's floor from the per-face nets of blocks of kFloorBlockPeriods closed periods and
-  // the gross crossings (noise_floor.hpp). Blocks of 2: at Gamma 5-7 the bed moves with
-  // period 2T, so a face's nets of consecutive periods are anti-correlated (a grain
-  // over in one period and back in the next) and single periods would overstate the noise.
-  static constexpr std::size_t kFloorBlockPeriods = 2;
+  // I's floor from every face's nets of the closed periods and its gross crossings
+  // (noise_floor.hpp). Faces are grouped by depth, kFloorGroupRows rows of cells a
+  // group, vertical and horizontal apart: how caged a face's grains are depends on
+  // the pressure above them, so faces of one depth share the shape of their noise.
+  static constexpr std::size_t kFloorGroupRows = 2;
   NoiseFloor EstimateFloor() const;
+  const std::vector<int>& face_group() const { return face_group_; }
+  // Per closed period, every face's net, period-major: [p * faces + f], vertical faces first.
+  const std::vector<int>& period_nets() const { return period_nets_; }
+  std::size_t faces() const { return face_gross_.size(); }
   // Per cell [j * nx + i]: J = ((F_left + F_right) / 2, (F_bottom + F_top) / 2).
   void FlowField(std::vector<double>& jx, std::vector<double>& jz) const;
   // Per cell: sum of the strobe-to-strobe displacements of the grains that started there.
@@ -54,7 +58,6 @@ class FlowTracker {
  private:
   void CellOf(double x, double z, int& i, int& j) const;
   void Cross(int g, int i, int j);
-  void CloseFloorBlock();
   static void VesselFrameCentres(const World& world, std::vector<double>& x, std::vector<double>& z);
 
   double cell_;
@@ -63,12 +66,11 @@ class FlowTracker {
   std::vector<long> vertical_, horizontal_;
   std::vector<long> period_vertical_, period_horizontal_;
   long period_gross_count_ = 0;
-  // Per face, vertical faces first: gross crossings, and the sum and sum of squares
-  // of the per-period nets over the closed periods.
+  // Per face, vertical faces first: gross crossings over the window, and the nets of
+  // every closed period (4 bytes a face a period: 0.8 MB for the paper scene's window).
   std::vector<long> face_gross_;
-  std::vector<double> face_net_sum_, face_net_sum_sq_;  // over closed blocks
-  std::vector<long> block_net_;                         // the open block
-  int floor_blocks_ = 0;
+  std::vector<int> period_nets_;
+  std::vector<int> face_group_;
   std::vector<double> period_I_, period_gross_;
   std::vector<double> strobe_x_, strobe_z_;
   std::vector<double> disp_x_, disp_z_;
