@@ -42,8 +42,8 @@ except ModuleNotFoundError:  # Python < 3.11
     tomllib = None
 
 from vibrobed.archive import AGGREGATE_FLAGS, open_archive
-from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, QUICK_NUMBERS, SIGNIFICANCE, check_current, fingerprint,
-                                       letters, pm, pval, trend)
+from vibrobed.studies.verdicts import (EXCLUDING_FLAGS, FLOOR_SYSTEMATIC, QUICK_NUMBERS, SIGNIFICANCE, check_current,
+                                       fingerprint, letters, pm, pval, trend)
 
 NUMBERS = "paper_results.json"
 RUN_KEYS = ("init.preshake_periods", "init.preshake_gamma", "init.preshake_omega", "run.periods",
@@ -333,14 +333,22 @@ def _bounds_reading(tube: list[dict]) -> str:
             f"sem in {len(weaker)} of {len(pairs)} (Γ, D_c) slices. ")
 
 
+def _floor_margin(p: dict) -> float | None:
+    """What I − floor must exceed, either way, to mean anything: 2 sem, and the floor's own systematic error."""
+    m, s, f = p.get("I_excess_mean"), p.get("I_excess_sem"), p.get("I_noise_floor_mean")
+    if m is None or s is None:
+        return None
+    return max(2 * s, FLOOR_SYSTEMATIC * f if f is not None else 0.0)
+
+
 def _above_floor(p: dict) -> bool:
-    m, s = p.get("I_excess_mean"), p.get("I_excess_sem")
-    return m is not None and s is not None and m > 2 * s
+    margin = _floor_margin(p)
+    return margin is not None and p["I_excess_mean"] > margin
 
 
 def _below_floor(p: dict) -> bool:
-    m, s = p.get("I_excess_mean"), p.get("I_excess_sem")
-    return m is not None and s is not None and m < -2 * s
+    margin = _floor_margin(p)
+    return margin is not None and p["I_excess_mean"] < -margin
 
 
 def _excess(p: dict) -> str:
@@ -407,7 +415,7 @@ def render(summary: dict, figure_names: list[str]) -> str:
           + f". By chance alone the per-case drift test (halves more than 3 sems apart, Δz and I) would flag "
           f"about {CASE_DRIFT_CHANCE * done:.1f}; late_transient and few_samples say the window is short for "
           "that replica's correlation time, not that it drifts." + _case_drift_reading(summary, done),
-          f"- Grid points, by flag (§2; a point can carry several): " + _grid_flags(pts)
+          "- Grid points, by flag (§2; a point can carry several): " + _grid_flags(pts)
           + f". By chance alone the halves test (Δz or I, p < {SIGNIFICANCE}) would flag about "
           f"{2 * SIGNIFICANCE * len(pts):.1f} of the {len(pts)} points, and the memory test about "
           f"{SIGNIFICANCE * len(pts):.1f}.",
@@ -453,16 +461,17 @@ def render(summary: dict, figure_names: list[str]) -> str:
           "- I counts net crossings of cell faces and is biased upwards by diffusive back-and-forth crossings. "
           + ("This archive predates the noise-floor columns (schema 3, docs/STATISTICS.md §6), so I is not "
              "corrected here. " if not any(p.get("I_excess_mean") is not None for p in pts) else
-             f"I − floor above subtracts the estimated floor (docs/STATISTICS.md §6): it is above 2 sem at "
-             f"{sum(1 for p in tube if _above_floor(p))} of the {len(tube)} tube points and below −2 sem at "
-             f"{sum(1 for p in tube if _below_floor(p))}. ")
-          + _bounds_reading(tube)
-          + "The floor estimate assumes the nets of two-period blocks are independent. Grains that cross a face "
-          "and come back some periods later make them anti-correlated, the more blocks the window holds the "
-          "more of that the estimate misses, and the floor comes out high; a negative I − floor therefore "
-          "means convection at or below the noise, not a negative flow. A point marked * is above its floor "
-          "even so; elsewhere this campaign cannot tell convection from noise, and whether the fall of I with "
-          "ω is a fall of convection is open until the floor accounts for correlations between blocks.",
+             f"I − floor above subtracts the estimated floor (docs/STATISTICS.md §6). It counts as above the "
+             f"floor (marked *) when it exceeds both 2 sem and the estimator's own systematic error, "
+             f"{FLOOR_SYSTEMATIC:.0%} of the floor: so at {sum(1 for p in tube if _above_floor(p))} of the "
+             f"{len(tube)} tube points, and below the floor by as much at {sum(1 for p in tube if _below_floor(p))}. "
+             "Elsewhere convection cannot be told from noise at this precision. ")
+          + (_bounds_reading(tube) if floor_biased(tube) else "")
+          + "The floor extrapolates each face's structure function, a plateau for grains caged next to the face "
+          "plus diffusion, from lags up to half the window to the whole window, with the shape shared by the "
+          "faces of one depth. A face whose noise changes shape beyond half the window, or that differs from "
+          "its depth group, is where the floor can be off; the systematic margin covers what the synthetic "
+          "and resampled tests measured.",
           "- The model's springs are soft (docs/MODEL.md); whether these trends survive stiffer grains is a "
           "separate study.",
           "- The campaign is deterministic: rerunning it with the same code gives these numbers bit for bit; "

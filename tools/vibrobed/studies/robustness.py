@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .. import archive as va
 from . import robustness_figures as figs
-from .verdicts import QUICK_NUMBERS, check_current, fingerprint
+from .verdicts import FLOOR_SYSTEMATIC, QUICK_NUMBERS, check_current, fingerprint
 from .robustness_data import (CC_REST, CV_REST, PAPER_PERIODS, Group, best_throughput, load, paper_case_steps,
                               paper_grid_cost, points, scales, to_json, from_json, trends, verdict)
 
@@ -55,7 +55,19 @@ def point_label(g: Group) -> str:
 
 def above_noise(g: Group) -> bool:
     m, e, n = g.stat("excess")
-    return n >= 2 and math.isfinite(e) and m > 2 * e and g.pooled_noise_z() > 3
+    return (n >= 2 and math.isfinite(e) and m > 2 * e and g.pooled_noise_z() > 3
+            and m > FLOOR_SYSTEMATIC * g.mean("I_noise_floor"))
+
+
+def noise_reading(g: Group) -> str:
+    """above noise, at the floor (I − floor within 2 sem of 0), or inconclusive (in between, or within the
+    floor's systematic error)."""
+    if above_noise(g):
+        return "**yes**"
+    m, e, n = g.stat("excess")
+    if n >= 2 and math.isfinite(e) and abs(m) <= 2 * e:
+        return "at the floor"
+    return "inconclusive"
 
 
 def what_was_run(runs: list[dict], groups: list[Group]) -> tuple[list[str], bool]:
@@ -86,25 +98,29 @@ def what_was_run(runs: list[dict], groups: list[Group]) -> tuple[list[str], bool
 def noise_section(groups: list[Group]) -> list[str]:
     out = ["## 1. Is I above its noise floor?", "",
            "I = Σ over faces |net crossings| is positive without any flow; `I_noise_floor` is what I would be if "
-           "every face's nets over blocks of two periods had random signs (docs/STATISTICS.md §6). *pooled z* = Σ(I − floor) / "
-           "√Σ sd² over the replicas (sd: the randomised-sign spread of each case); a group is **above noise** "
-           "when I − floor > 2 sem over replicas and pooled z > 3.", ""]
+           "no face had a persistent flow, from each face's structure function extrapolated to the window "
+           "(docs/STATISTICS.md §6). *pooled z* = Σ(I − floor) / √Σ sd² over the replicas (sd: the spread of I "
+           "about its floor without flow); *caged* is the share of the floor's variance that comes from "
+           "bounded nets (grains rattling in a cage). A group is **above noise** when I − floor > 2 sem over "
+           f"replicas, pooled z > 3, and I − floor exceeds the estimator's own systematic error, "
+           f"{FLOOR_SYSTEMATIC:.0%} of the floor; otherwise it is *inconclusive* (or *at the floor* when I − "
+           "floor is within 2 sem of 0).", ""]
     rows = []
     for g in groups:
         if not g.n:
             continue
         rows.append([point_label(g), f"{g.s:g}", g.n, fmt(*g.stat("I")[:2]), num(g.mean("I_noise_floor"), 4),
                      fmt(*g.stat("excess")[:2]), fmt(*g.stat("ratio")[:2]), num(g.pooled_noise_z(), 3),
-                     num(g.mean("I_noise_walk"), 3), "**yes**" if above_noise(g) else "no"])
-    out += table(["point", "s", "n", "I ± sem", "floor", "I − floor ± sem", "I / floor", "pooled z", "walk bound",
-                  "above noise"], rows)
+                     num(g.mean("I_noise_plateau"), 2), num(g.mean("I_noise_walk"), 3), noise_reading(g)])
+    out += table(["point", "s", "n", "I ± sem", "floor", "I − floor ± sem", "I / floor", "pooled z", "caged",
+                  "walk bound", "above noise"], rows)
     yes = [g for g in groups if g.n and above_noise(g)]
     ones = [g for g in groups if g.n and g.s == min(scales(groups))]
     out += [f"Above noise: {len(yes)} of {sum(1 for g in groups if g.n)} groups; at s = 1: "
             + (", ".join(point_label(g) for g in ones if above_noise(g)) or "none") + ". "
             "The walk bound (every gross crossing an independent step) lies far above I: the gross crossings "
             "are mostly grains rattling on a face within a period, which is why the floor is built from the "
-            "block nets instead.", ""]
+            "nets between strobes instead.", ""]
     return out
 
 

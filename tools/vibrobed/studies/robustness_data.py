@@ -59,7 +59,7 @@ class Group:
         return float(e[ok].sum() / math.sqrt(float(np.sum(sd[ok] ** 2))))
 
 
-PER_CASE = ("delta_z_mean", "I", "I_noise_floor", "I_noise_sd", "I_noise_walk", "max_spring_strain",
+PER_CASE = ("delta_z_mean", "I", "I_noise_floor", "I_noise_sd", "I_noise_walk", "I_noise_plateau", "max_spring_strain",
             "folded_fraction", "max_folded_grains", "containment_per_period", "max_grains_outside", "wall_s",
             "steps", "settle_steps", "dt", "window_periods", "sub_particle_steps_per_s", "omega")
 

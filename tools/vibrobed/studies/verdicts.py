@@ -22,6 +22,10 @@ import numpy as np
 from vibrobed.archive import AGGREGATE_FLAGS, student_two_sided_p
 
 SIGNIFICANCE = 0.01
+# The noise floor's own systematic error, as a fraction of the floor: the spread of its bias over the
+# synthetic and resampled nulls of docs/STATISTICS.md §6 (law shape at low counts, faces of one depth
+# group that differ in shape, slow cages). An excess within it is inconclusive however small its sem.
+FLOOR_SYSTEMATIC = 0.10
 EXCLUDING_FLAGS = 1 | 2 | 4  # failures, drift, memory: the point's mean is not trusted
 
 
