@@ -117,8 +117,9 @@ void PrintNoiseAndLimits(const std::vector<std::string>& axis_keys, const campai
                 fmt::format("{:.2f}", ratio).c_str(), fmt::format("{:.2f}%", 100.0 * r.folded_fraction_mean).c_str(),
                 fmt::format("{:.0f}", r.containment_per_period_mean).c_str());
   }
-  std::printf("  * I - floor above 2 sem; folded: grains folded, mean over strobes; contain/T: containment "
-              "activations per period\n");
+  std::printf("  * I - floor above 2 sem (the study reports also ask for 10%% of the floor, the estimate's "
+              "systematic error); folded: grains folded, mean over strobes; contain/T: containment activations "
+              "per period\n");
 }
 
 // Committed rows whose checksum no longer matches, on stderr (status still reports).
