@@ -63,6 +63,13 @@ def test_every_link_supported_when_the_data_say_so():
     assert "confirmed" in findings.conclusion(list(v.values()))
 
 
+def test_the_conclusion_reads_the_links_by_id_not_by_title():
+    v = list(verdicts(conjecture_holds()).values())
+    assert len({x["id"] for x in v}) == len(v)
+    reworded = [dict(x, title="Reworded: " + x["title"]) for x in v]
+    assert findings.conclusion(reworded) == findings.conclusion(v) and "confirmed" in findings.conclusion(v)
+
+
 def test_a_lower_smooth_level_contradicts_the_conjecture():
     pts = [dict(p, delta_z_mean=p["delta_z_mean"] - 6.0) if p["walls"] == "smooth" else p
            for p in conjecture_holds()]

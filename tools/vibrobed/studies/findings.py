@@ -117,8 +117,13 @@ def _pairs(points: list[dict]) -> list[tuple[dict, dict]]:
             and (k := (p["dc"], p["omega"], p["gamma"])) in smooth]
 
 
-def _claim(title: str, entries: list[dict], sign: int, excluded: int, meaning: str) -> dict:
-    return {"title": title, "meaning": meaning, "entries": entries, "excluded": excluded, **verdict(entries, sign)}
+def _claim(key: str, title: str, entries: list[dict], sign: int, excluded: int, meaning: str) -> dict:
+    return {"id": key, "title": title, "meaning": meaning, "entries": entries, "excluded": excluded,
+            **verdict(entries, sign)}
+
+
+# The links the one-sentence conclusion reads, by id (titles are prose and may be reworded).
+FRICTION_DENSER, LEVEL_WITHOUT_FRICTION, THINNER_LOWER = "friction_denser", "level_without_friction", "thinner_lower"
 
 
 def claims(summary: dict) -> list[dict]:
@@ -127,7 +132,7 @@ def claims(summary: dict) -> list[dict]:
     out = []
     ok = [p for p in rough if _trusted(p)]
     for q, sign, words in (("packing_fraction", +1, "denser"), ("granular_temperature", -1, "cooler (less fluidised)")):
-        out.append(_claim(f"Inside the rough tube the bed is {words} than outside", [
+        out.append(_claim(f"inside_{q}", f"Inside the rough tube the bed is {words} than outside", [
             _entry(_where(p), p[f"{q}_difference"]["mean"], p[f"{q}_difference"]["sem"], p[f"{q}_difference"]["p"])
             for p in ok], sign, len(rough) - len(ok), f"{q.replace('_', ' ')} inside − outside, paired per replica"))
     pairs = _pairs(pts)
@@ -136,17 +141,18 @@ def claims(summary: dict) -> list[dict]:
     def difference(key):
         return [_entry(_where(r), *_diff(r, s, key)) for r, s in good]
 
-    out.append(_claim("Friction makes the inside denser: rough tube denser inside than smooth",
+    out.append(_claim(FRICTION_DENSER, "Friction makes the inside denser: rough tube denser inside than smooth",
                       difference("packing_fraction_inside"), +1, len(pairs) - len(good),
                       "packing fraction inside, rough − smooth"))
-    out.append(_claim("Friction keeps the inside from fluidising: rough tube cooler inside than smooth",
+    out.append(_claim("friction_cooler",
+                      "Friction keeps the inside from fluidising: rough tube cooler inside than smooth",
                       difference("granular_temperature_inside"), -1, len(pairs) - len(good),
                       "granular temperature inside, rough − smooth"))
-    out.append(_claim("Without friction the level inside is higher: Δz smooth − rough > 0",
+    out.append(_claim(LEVEL_WITHOUT_FRICTION, "Without friction the level inside is higher: Δz smooth − rough > 0",
                       [_entry(_where(r), *_diff(s, r, "delta_z")) for r, s in good], +1,
                       len(pairs) - len(good), "Δz smooth − rough"))
     t = trend(rough, "delta_z", "dc", ("omega",), +1)
-    out.append({"title": "A thinner rough tube has a lower level inside: Δz rises with D_c",
+    out.append({"id": THINNER_LOWER, "title": "A thinner rough tube has a lower level inside: Δz rises with D_c",
                 "meaning": "slope of Δz against D_c per ω (rough tube)",
                 "entries": [{"at": f"ω {s['at']['omega']:g}", "estimate": s["slope"], "se": s["se"], "p": s["p"]}
                             for s in t["slices"]],
@@ -174,16 +180,14 @@ def mass_balance(summary: dict) -> dict:
 
 def conclusion(verdicts: list[dict]) -> str:
     """One sentence from the verdicts of the links of the chain."""
-    by = {v["title"].split(":")[0]: v["verdict"] for v in verdicts}
-    denser = by.get("Friction makes the inside denser")
-    level = by.get("Without friction the level inside is higher")
-    thinner = by.get("A thinner rough tube has a lower level inside")
+    by = {v["id"]: v["verdict"] for v in verdicts}
+    denser, level, thinner = by.get(FRICTION_DENSER), by.get(LEVEL_WITHOUT_FRICTION), by.get(THINNER_LOWER)
     if denser == "supported" and level == "supported" and thinner == "supported":
         return "**confirmed** on this grid: every link of the chain holds"
     if level == "contradicted" or denser == "contradicted":
         return "**contradicted** on this grid: removing the friction " + (
             "lowers the level inside" if level == "contradicted" else "does not make the inside less dense")
-    held = [t for t, v in by.items() if v == "supported"]
+    held = [v["title"].split(":")[0] for v in verdicts if v["verdict"] == "supported"]
     return ("**not confirmed** on this grid: some links hold (" + "; ".join(held) + "), others are "
             "mixed or inconclusive at these error bars" if held else "**inconclusive** on this grid")
 
