@@ -80,7 +80,7 @@ std::vector<std::int64_t> DecideNextRound(const CampaignContext& ctx, archive::A
 int ContinueAdaptive(const mpi::communicator& comm, const CampaignContext& ctx, const std::string& path,
                      const RunnerOptions& options, int code) {
   if (!ctx.def.adaptive.enabled) return code;
-  while (code == kExitDone || code == kExitSomeFailed) {
+  while (code == kExitDone || code == options.failed_exit_code) {
     archive::Archive archive = archive::Archive::Open(path, comm);
     std::vector<std::int64_t> requested;
     if (comm.rank() == 0) requested = OrAbort(comm, [&] { return DecideNextRound(ctx, archive); });

@@ -206,6 +206,7 @@ CaseStatus Execution::RunOne(std::int64_t case_id, std::int64_t attempt_row, boo
   attempt.write_s = write_s;  // the last two small writes are not counted
   archive_.WriteAttempt(attempt_row, attempt);
   archive_.WriteStatus(case_id, result.status, result.reason);
+  if (options_.case_committed) options_.case_committed(archive_.layout(), result);
   return result.status;
 }
 
@@ -226,7 +227,7 @@ int Execution::Finalise() {
     });
     const bool any_failed = std::any_of(summary.status.begin(), summary.status.end(),
                                         [](int s) { return s == static_cast<int>(CaseStatus::kFailed); });
-    code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? kExitSomeFailed : kExitDone);
+    code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? options_.failed_exit_code : kExitDone);
     if (incomplete && !StopSignalled()) code = kExitResumable;
     archive::RunRecord run;
     run.kind = kind;

@@ -86,57 +86,77 @@ std::string Refusal(F&& check) {
   }
 }
 
+// Collective: creates the archive of `def` at `path` under its lock and runs
+// every case that is not held in reserve.
+int SweepInto(const mpi::communicator& comm, const scene::CampaignDef& def, const std::string& path,
+              const RunnerOptions& options, const std::string& kind, Clock::time_point invoked) {
+  InstallStopSignals();
+  const CampaignContext ctx = PlanCampaign(def);
+  ArchiveLock lock;
+  std::string error;
+  if (comm.rank() == 0) {
+    std::error_code ec;
+    error = CheckSweepTarget(path, ctx);
+    if (error.empty() && lock.AcquireForCreate(path, error)) {
+      if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
+        error = ExistsError(path);
+      } else {
+        fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
+      }
+    }
+  }
+  if (!AgreeOk(comm, error)) return kExitBadInput;
+
+  const BuildInfo build = CurrentBuildInfo(true);
+  archive::Provenance prov{def.name,       def.text,          def.scene_text,     build.git_commit, build.git_dirty,
+                           build.compiler, build.mpi_version, build.hdf5_version, def.seed};
+  const std::string partial = path + ".partial";
+  OrAbort(comm, [&] {
+    archive::Archive created =
+        archive::Archive::Create(partial, comm, ctx.layout, prov, ctx.plans, ctx.table.grid_params);
+    TestPause("create");
+    created.Close();
+    comm.barrier();
+    if (comm.rank() == 0) {
+      std::string lock_error;  // the file's own lock, before it gets its name: it travels with the inode
+      if (!lock.AcquireFile(partial, path, lock_error)) throw archive::ArchiveError(lock_error);
+      fs::rename(partial, path);
+    }
+    comm.barrier();
+  });
+  if (StoppedDuringCreation(comm, path)) return kExitResumable;
+  archive::Archive archive = archive::Archive::Open(path, comm);
+  std::vector<std::int64_t> todo;
+  for (std::size_t c = 0; c < ctx.plans.size(); ++c) {
+    if (!ctx.plans[c].reserved) todo.push_back(static_cast<std::int64_t>(c));
+  }
+  const int code = Execute(comm, ctx, archive, todo, kind, options, invoked);
+  return ContinueAdaptive(comm, ctx, path, options, code);
+}
+
+std::string PreflightInto(const scene::CampaignDef& def, const std::string& path) {
+  const CampaignContext ctx = PlanCampaign(def);
+  std::string error = CheckSweepTarget(path, ctx);
+  ArchiveLock lock;  // held by another sweep: refused here too; released on return
+  if (error.empty()) lock.AcquireForCreate(path, error);
+  return error;
+}
+
 }  // namespace
 
 int Sweep(const mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options) {
   const auto invoked = Clock::now();
   return Guarded(comm, [&]() -> int {
-    InstallStopSignals();
     const scene::CampaignDef def = scene::LoadCampaign(campaign_file);
-    const CampaignContext ctx = PlanCampaign(def);
-    const std::string path = out.value_or(def.output);
-    ArchiveLock lock;
-    std::string error;
-    if (comm.rank() == 0) {
-      std::error_code ec;
-      error = CheckSweepTarget(path, ctx);
-      if (error.empty() && lock.AcquireForCreate(path, error)) {
-        if (fs::exists(path, ec)) {  // finished by another sweep that held the lock until now
-          error = ExistsError(path);
-        } else {
-          fs::remove(path + ".partial", ec);  // left by a sweep killed during creation
-        }
-      }
-    }
-    if (!AgreeOk(comm, error)) return kExitBadInput;
-
-    const BuildInfo build = CurrentBuildInfo(true);
-    archive::Provenance prov{def.name,       def.text,          def.scene_text,     build.git_commit, build.git_dirty,
-                             build.compiler, build.mpi_version, build.hdf5_version, def.seed};
-    const std::string partial = path + ".partial";
-    OrAbort(comm, [&] {
-      archive::Archive created =
-          archive::Archive::Create(partial, comm, ctx.layout, prov, ctx.plans, ctx.table.grid_params);
-      TestPause("create");
-      created.Close();
-      comm.barrier();
-      if (comm.rank() == 0) {
-        std::string lock_error;  // the file's own lock, before it gets its name: it travels with the inode
-        if (!lock.AcquireFile(partial, path, lock_error)) throw archive::ArchiveError(lock_error);
-        fs::rename(partial, path);
-      }
-      comm.barrier();
-    });
-    if (StoppedDuringCreation(comm, path)) return kExitResumable;
-    archive::Archive archive = archive::Archive::Open(path, comm);
-    std::vector<std::int64_t> todo;
-    for (std::size_t c = 0; c < ctx.plans.size(); ++c) {
-      if (!ctx.plans[c].reserved) todo.push_back(static_cast<std::int64_t>(c));
-    }
-    const int code = Execute(comm, ctx, archive, todo, "sweep", options, invoked);
-    return ContinueAdaptive(comm, ctx, path, options, code);
+    return SweepInto(comm, def, out.value_or(def.output), options, "sweep", invoked);
   });
+}
+
+int Sweep(const mpi::communicator& comm, const scene::CampaignDef& def, const std::string& out,
+          const RunnerOptions& options, const std::string& kind) {
+  const auto invoked = Clock::now();
+  return Guarded(comm, [&]() -> int { return SweepInto(comm, def, out, options, kind, invoked); });
 }
 
 int Resume(const mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options) {
@@ -218,13 +238,12 @@ int Rerun(const mpi::communicator& comm, const std::string& archive_path, const 
 std::string PreflightSweep(const std::string& campaign_file, const std::optional<std::string>& out) {
   return Refusal([&] {
     const scene::CampaignDef def = scene::LoadCampaign(campaign_file);
-    const CampaignContext ctx = PlanCampaign(def);
-    const std::string path = out.value_or(def.output);
-    std::string error = CheckSweepTarget(path, ctx);
-    ArchiveLock lock;  // held by another sweep: refused here too; released on return
-    if (error.empty()) lock.AcquireForCreate(path, error);
-    return error;
+    return PreflightInto(def, out.value_or(def.output));
   });
+}
+
+std::string PreflightSweep(const scene::CampaignDef& def, const std::string& out) {
+  return Refusal([&] { return PreflightInto(def, out); });
 }
 
 std::string PreflightResume(const std::string& archive_path) {

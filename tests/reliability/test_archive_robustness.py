@@ -390,8 +390,9 @@ def test_full_disk_when_a_rerun_needs_more_rows_aborts_the_job_clearly(reference
         disk.close()
 
 
-def test_run_when_the_disk_fills_up_during_the_case_fails_clearly(tmp_path):
-    """`vibrobed run --out`: the disk fills while the case runs: exit 1, a message, no .partial, no crash."""
+def test_run_when_the_disk_fills_up_during_the_case_loses_nothing(tmp_path):
+    """`vibrobed run --out` is a one-case sweep: its archive is allocated before the case starts, so a disk
+    that fills while the case runs does not stop it (as test_disk_filling_up_during_a_sweep_loses_nothing)."""
     disk = Tmpfs(tmp_path / "disk", "4m")
     try:
         out = disk.directory / "one.h5"
@@ -403,12 +404,15 @@ def test_run_when_the_disk_fills_up_during_the_case_fails_clearly(tmp_path):
             assert job.process.poll() is None and time.monotonic() < deadline, job.wait()
             time.sleep(0.02)
         fill(disk.directory)
+        assert os.statvfs(disk.directory).f_bavail == 0
         r = job.wait()
         assert not crashed(r), r
-        if r.code == 0:
-            pytest.fail(f"the archive was written although the disk was full: {r}")
-        assert r.code == rh.EXIT_INTERNAL and f"writing '{out}' failed" in r.err, r
-        assert not out.exists() and not rh.sidecars(out), list(disk.directory.iterdir())
+        assert r.code == rh.EXIT_DONE, r
+        s = rh.status_json(out, tmp_path)
+        assert s is not None and s["cases"] == 1 and s["done"] == 1, s
+        assert not Path(f"{out}.partial").exists(), list(disk.directory.iterdir())
+        v = rh.vibrobed("verify", out, cwd=tmp_path)
+        assert v.code == 0, v
     finally:
         disk.close()
 

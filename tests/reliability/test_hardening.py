@@ -289,21 +289,30 @@ def test_run_out_archive_replays_with_its_seed(extra, tmp_path):
 # ---------------------------------------------------------------- class 11: a leftover .partial
 
 
-@pytest.mark.parametrize("leftover", ["empty file", "directory", "stale archive"])
-def test_run_out_refuses_a_leftover_partial_before_the_case(leftover, reference, tmp_path):
+def test_run_out_refuses_a_partial_directory_before_the_case(tmp_path):
+    out = tmp_path / "one.h5"
+    Path(f"{out}.partial").mkdir()
+    r = rh.vibrobed("run", rh.SCENE, *SHORT, "--out", out, cwd=tmp_path)
+    assert not crashed(r) and r.code == rh.EXIT_BAD_INPUT, r
+    one_line(r, "not a regular file")
+    assert "settle" not in r.err and r.seconds < 30, r
+    assert not out.exists() and listing(tmp_path) == ["one.h5.partial"]
+
+
+@pytest.mark.parametrize("leftover", ["empty file", "stale archive"])
+def test_run_out_replaces_a_stale_partial_file_as_the_sweep_does(leftover, reference, tmp_path):
+    """run --out is a one-case sweep: it holds the archive's lock, so a regular .partial is a dead creation's."""
     out = tmp_path / "one.h5"
     partial = Path(f"{out}.partial")
     if leftover == "empty file":
         partial.touch()
-    elif leftover == "directory":
-        partial.mkdir()
     else:
         shutil.copyfile(reference, partial)
     r = rh.vibrobed("run", rh.SCENE, *SHORT, "--out", out, cwd=tmp_path)
-    assert not crashed(r) and r.code == rh.EXIT_BAD_INPUT, r
-    one_line(r, ".partial")
-    assert "settle" not in r.err and r.seconds < 30, r
-    assert not out.exists() and listing(tmp_path) == ["one.h5.partial"]
+    assert r.code == rh.EXIT_DONE, r
+    assert not partial.exists()
+    s = rh.status_json(out, tmp_path)
+    assert s["cases"] == 1 and s["done"] == 1, s
 
 
 @pytest.mark.parametrize("ranks", [None, 2])

@@ -6,9 +6,19 @@
 
 #include <boost/mpi/communicator.hpp>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "vibrobed/scene/campaign_file.hpp"
+
+namespace vibrobed {
+struct CaseResult;
+}
+namespace vibrobed::archive {
+struct Layout;
+}
 
 namespace vibrobed::campaign {
 
@@ -17,6 +27,7 @@ enum ExitCode : int {
   kExitDone = 0,        // every case done
   kExitInternal = 1,    // unexpected error
   kExitBadInput = 2,    // bad campaign, scene, archive or command line; nothing was changed
+  kExitCaseFailed = 3,  // vibrobed run: its one case failed
   kExitSomeFailed = 4,  // the campaign completed, some cases failed (see vibrobed status)
   kExitResumable = 75,  // stopped by SIGTERM/SIGUSR1: resume continues it (EX_TEMPFAIL)
 };
@@ -26,6 +37,12 @@ struct RunnerOptions {
   double grace_s = 60.0;             // how long running cases may go on after a stop signal
   double progress_interval_s = 2.0;  // seconds between progress lines on stderr
   double poll_sleep_s = 2e-4;        // master and idle workers sleep this long between probes
+  // The exit code of a campaign that completed with failed cases: run --out
+  // keeps the code of its one case's failure.
+  int failed_exit_code = kExitSomeFailed;
+  // Called on the rank that ran a case, once its rows are committed: run --out
+  // prints its case's summary and writes the XDMF file from the result.
+  std::function<void(const archive::Layout&, const CaseResult&)> case_committed;
 };
 
 // Which cases a rerun takes.
@@ -54,12 +71,18 @@ int DryRun(const std::string& campaign_file, const std::optional<std::string>& o
 // starts the singleton's orted and progress threads, whose teardown in
 // MPI_Finalize races under load (docs/RELIABILITY.md).
 std::string PreflightSweep(const std::string& campaign_file, const std::optional<std::string>& out);
+// The same for a campaign already parsed, into `out`.
+std::string PreflightSweep(const scene::CampaignDef& def, const std::string& out);
 std::string PreflightResume(const std::string& archive_path);
 std::string PreflightRerun(const std::string& archive_path, const RerunSelection& selection);
 std::string PreflightExtend(const std::string& archive_path, const std::string& campaign_file);
 
 int Sweep(const boost::mpi::communicator& comm, const std::string& campaign_file, const std::optional<std::string>& out,
           const RunnerOptions& options);
+// A sweep of a campaign already parsed into `out`, recorded in /runs as `kind`:
+// vibrobed run --out is the sweep of its command line's one-case campaign.
+int Sweep(const boost::mpi::communicator& comm, const scene::CampaignDef& def, const std::string& out,
+          const RunnerOptions& options, const std::string& kind);
 int Resume(const boost::mpi::communicator& comm, const std::string& archive_path, const RunnerOptions& options);
 // Grows the archive to `campaign_file`, which may only add replicas and append
 // axis values (scene::CheckExtension), and runs the new cases.
