@@ -145,3 +145,42 @@ def test_run_out_with_a_seed_override_stays_resumable(tmp_path):
     resumed = vibrobed("resume", out, cwd=tmp_path)
     assert resumed.code == 0, resumed
     assert "no longer parses" not in resumed.err, resumed
+
+
+# Row values that measure the machine, not the case: wall clocks, rates and the checksum over them.
+TIMING = {"cases/start_time", "cases/end_time", "cases/wall_s", "cases/timed_wall_s", "cases/sub_particle_steps_per_s",
+          "cases/profile_s", "cases/row_checksum", "attempts/start_time", "attempts/end_time", "attempts/wall_s",
+          "attempts/write_s", "runs/start_time", "runs/end_time", "runs/setup_s", "runs/finalise_s",
+          "runs/scheduler_busy_s"}
+
+
+def datasets(f):
+    found = {}
+    f.visititems(lambda name, obj: found.__setitem__(name, obj) if isinstance(obj, h5py.Dataset) else None)
+    return found
+
+
+def test_run_out_writes_the_archive_of_the_equivalent_one_case_sweep(one_case):
+    """One path from case to archive row: `run --out` is the sweep of its one-case campaign, so the sweep of the
+    same campaign written by hand (the scene, the --set values, case_seed = the --seed) gives the same layout, the
+    same datasets and, but for the clocks and the runs' kind and command, the same values."""
+    r, out, directory = one_case
+    assert r.code == 0, r
+    pairs = [SHORT[k + 1].split("=", 1) for k in range(0, len(SHORT), 2)]
+    campaign = directory / "equivalent.toml"
+    campaign.write_text(f'[campaign]\nname = "maeno1995"\nscene = "{SCENE}"\nreplicas = 1\nseed = 42\ncase_seed = 42\n'
+                        "[set]\n" + "".join(f'"{k}" = {v}\n' for k, v in pairs))
+    swept = directory / "swept.h5"
+    s = vibrobed("sweep", campaign, "--out", swept, cwd=directory)
+    assert s.code == 0, s
+    with h5py.File(out, "r") as ran, h5py.File(swept, "r") as sw:
+        assert dict(ran.attrs) == dict(sw.attrs)
+        a, b = datasets(ran), datasets(sw)
+        assert sorted(a) == sorted(b)
+        for name in a:  # the campaign texts differ, and so the length of their string type
+            same_type = name == "provenance/campaign_text" or a[name].dtype == b[name].dtype
+            assert a[name].shape == b[name].shape and same_type, name
+        assert [k.decode() for k in sw["runs/kind"][()]] == ["sweep"]
+        different = {n for n in a if n not in TIMING and a[n][()].tobytes() != b[n][()].tobytes()}
+        assert different == {"runs/kind", "runs/command", "provenance/campaign_text"}, different
+        assert int(ran["cases/state_hash"][0]) == int(sw["cases/state_hash"][0])
