@@ -180,6 +180,8 @@ int RunIntoArchive(const RunOptions& o, const SceneDef& scene, const std::string
   campaign::RunnerOptions options;
   options.command_line = o.command_line;
   options.failed_exit_code = campaign::kExitCaseFailed;
+  // run has no --grace: Ctrl-C stops its one case at once, and resume runs it again.
+  options.grace_s = 0.0;
   archive::Layout layout;
   std::optional<CaseResult> result;
   options.case_committed = [&](const archive::Layout& l, const CaseResult& r) {
