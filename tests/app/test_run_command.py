@@ -2,12 +2,15 @@
 
 import json
 import math
+import signal
+import time
 
 import h5py
 import numpy as np
 import pytest
 
-from vibrobed_app_tests import DONE, EXIT_BAD_INPUT, SCENE, sha256, status_json, vibrobed
+from vibrobed_app_tests import (DONE, EXIT_BAD_INPUT, EXIT_RESUMABLE, SCENE, Job, mpi_args, sha256, status_json,
+                                vibrobed)
 
 SHORT = ["--set", "run.periods=3", "--set", "run.transient_periods=1", "--set", "init.drag_time=5", "--set", "init.preshake_periods=0",
          "--set", "init.free_settle_time=2"]
@@ -184,3 +187,27 @@ def test_run_out_writes_the_archive_of_the_equivalent_one_case_sweep(one_case):
         different = {n for n in a if n not in TIMING and a[n][()].tobytes() != b[n][()].tobytes()}
         assert different == {"runs/kind", "runs/command", "provenance/campaign_text"}, different
         assert int(ran["cases/state_hash"][0]) == int(sw["cases/state_hash"][0])
+
+
+def test_run_out_stopped_by_ctrl_c_is_resumed_to_the_same_case(tmp_path):
+    """A one-case sweep stops as a sweep does, but at once (run has no --grace): the case is left pending, exit 75,
+    and resume runs it to the state `run` without --out reaches."""
+    longer = ["--set", "run.periods=40.0", "--set", "run.transient_periods=10", "--seed", 7]
+    out = tmp_path / "stopped.h5"
+    job = Job(mpi_args(None, "run", SCENE, *longer, "--json", "--out", out), cwd=tmp_path)
+    deadline = time.monotonic() + 120
+    while job.seen("settle") is None:  # the case has started
+        assert job.process.poll() is None and time.monotonic() < deadline, job.wait()
+        time.sleep(0.02)
+    job.signal_all(signal.SIGINT)
+    r = job.wait()
+    assert r.code == EXIT_RESUMABLE and "vibrobed resume" in r.err and r.out == "", r
+    s = status_json(out, tmp_path)
+    assert s["cases"] == 1 and s["pending"] == 1 and not s["complete"], s
+    resumed = vibrobed("resume", out, cwd=tmp_path)
+    assert resumed.code == 0, resumed
+    plain = vibrobed("run", SCENE, *longer, "--json", cwd=tmp_path)
+    assert plain.code == 0, plain
+    with h5py.File(out, "r") as f:
+        assert f"{int(f['cases/state_hash'][0]):016x}" == json.loads(plain.out)["state_hash"]
+        assert [k.decode() for k in f["runs/kind"][()]] == ["run", "resume"]
