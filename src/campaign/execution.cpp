@@ -227,7 +227,8 @@ int Execution::Finalise() {
     });
     const bool any_failed = std::any_of(summary.status.begin(), summary.status.end(),
                                         [](int s) { return s == static_cast<int>(CaseStatus::kFailed); });
-    code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal) : (any_failed ? options_.failed_exit_code : kExitDone);
+    code = incomplete ? (StopSignalled() ? kExitResumable : kExitInternal)
+                      : (any_failed ? options_.failed_exit_code : kExitDone);
     if (incomplete && !StopSignalled()) code = kExitResumable;
     archive::RunRecord run;
     run.kind = kind;
