@@ -160,7 +160,8 @@ void PrintSummary(const RunOptions& o, const SceneDef& scene, const CaseResult& 
 
 // run --out: the case as the sweep of a one-case campaign (its scene, the --set
 // overrides and the seed), so that its archive is made, checked and written as
-// every campaign's is. Every refusal comes before MPI starts and the case runs.
+// every campaign's is. The sweep's pre-flight refusals come before MPI starts,
+// and all of them before the case runs.
 int RunIntoArchive(const RunOptions& o, const SceneDef& scene, const std::string& scene_text) {
   const std::string& path = *o.out;
   scene::CampaignDef def;

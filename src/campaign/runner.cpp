@@ -1,6 +1,7 @@
 // The three commands, sweep, resume and rerun: each decides which cases to run
-// and hands them to one Execution (execution.hpp). A bad campaign, scene,
-// archive or selection is reported once, by rank 0, as exit code 2.
+// and hands them to one Execution (execution.hpp). run --out is the sweep of a
+// one-case campaign. A bad campaign, scene, archive or selection is reported
+// once, by rank 0, as exit code 2.
 #include "vibrobed/campaign/runner.hpp"
 
 #include <algorithm>

@@ -22,7 +22,7 @@ struct Layout;
 
 namespace vibrobed::campaign {
 
-// Exit codes of sweep, resume and rerun (docs/CAMPAIGNS.md).
+// Exit codes of run, sweep, resume and rerun (docs/CAMPAIGNS.md).
 enum ExitCode : int {
   kExitDone = 0,        // every case done
   kExitInternal = 1,    // unexpected error
