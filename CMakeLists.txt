@@ -31,13 +31,6 @@ if(VIBROBED_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Git provenance baked into the binary (archives record it).
-execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE VIBROBED_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT VIBROBED_GIT_COMMIT)
-  set(VIBROBED_GIT_COMMIT "unknown")
-endif()
-
 find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(VIBROBED_BUILD_TESTS)

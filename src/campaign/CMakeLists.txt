@@ -22,15 +22,16 @@ add_library(vibrobed::campaign ALIAS vibrobed_campaign)
 target_compile_options(vibrobed_campaign PRIVATE ${VIBROBED_WARNINGS})
 target_include_directories(vibrobed_campaign PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-execute_process(COMMAND git diff --quiet HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                RESULT_VARIABLE VIBROBED_GIT_DIRTY_RESULT ERROR_QUIET)
-if(VIBROBED_GIT_DIRTY_RESULT EQUAL 0)
-  set(VIBROBED_GIT_DIRTY 0)
-else()
-  set(VIBROBED_GIT_DIRTY 1)
-endif()
-target_compile_definitions(vibrobed_campaign PRIVATE VIBROBED_GIT_COMMIT="${VIBROBED_GIT_COMMIT}"
-                                                     VIBROBED_GIT_DIRTY=${VIBROBED_GIT_DIRTY})
+# The commit and dirty state for the archives' provenance, read at every build
+# (git_revision.cmake), not once at configure time.
+set(VIBROBED_REVISION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.hpp)
+add_custom_target(vibrobed_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${VIBROBED_REVISION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/git_revision.cmake
+  BYPRODUCTS ${VIBROBED_REVISION_HEADER}
+  VERBATIM)
+add_dependencies(vibrobed_campaign vibrobed_git_revision)
+target_include_directories(vibrobed_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(vibrobed_campaign PUBLIC vibrobed::archive vibrobed::scene vibrobed::core
                       Boost::mpi Boost::serialization MPI::MPI_CXX)
 # HDF5 is private to vibrobed_archive; build_info.cpp alone asks it its version

@@ -6,6 +6,8 @@
 
 #include <chrono>
 
+#include "git_revision.hpp"  // generated at build time (src/campaign/git_revision.cmake)
+
 namespace vibrobed::campaign {
 
 BuildInfo CurrentBuildInfo(bool with_mpi) {

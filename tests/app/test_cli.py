@@ -4,9 +4,11 @@ physics keys only with --allow-physics-change, then marked modified)."""
 
 import re
 import shutil
+import subprocess
 
 import h5py
 import numpy as np
+import pytest
 
 from vibrobed_app_tests import (DONE, EXIT_BAD_INPUT, EXIT_DONE, FAILED, SCENE, TIMING_COLUMNS, read_group, same_bits,
                                 sha256, status_json, vibrobed, write_campaign)
@@ -26,6 +28,17 @@ def test_version_names_version_commit_and_build(tmp_path):
     r = vibrobed("--version", cwd=tmp_path)
     assert r.code == 0, r
     assert re.match(r"vibrobed \d+\.\d+\.\d+ \(git ([0-9a-f]{40}|unknown)(-dirty)?, \w+ build, ", r.out), r.out
+
+
+def test_version_names_the_commit_the_binary_was_built_from(tmp_path):
+    """The commit is read at build time (src/campaign/git_revision.cmake): read once at configure time, every
+    build after a commit named the old commit, and so did the provenance of the archives it wrote."""
+    from vibrobed_testlib import SOURCE_DIR
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=SOURCE_DIR, capture_output=True, text=True)
+    if head.returncode != 0:
+        pytest.skip("the source tree is not a git checkout")
+    r = vibrobed("--version", cwd=tmp_path)
+    assert f"(git {head.stdout.strip()}" in r.out, (r.out, "rebuild: the binary is older than HEAD")
 
 
 def test_verbose_and_quiet(tmp_path):
