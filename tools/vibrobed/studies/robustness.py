@@ -60,14 +60,15 @@ def above_noise(g: Group) -> bool:
 
 
 def noise_reading(g: Group) -> str:
-    """above noise, at the floor (I − floor within 2 sem of 0), or inconclusive (in between, or within the
-    floor's systematic error)."""
+    """**yes** (above_noise), or inconclusive with the first test it misses."""
     if above_noise(g):
         return "**yes**"
     m, e, n = g.stat("excess")
-    if n >= 2 and math.isfinite(e) and abs(m) <= 2 * e:
-        return "at the floor"
-    return "inconclusive"
+    if n < 2 or not math.isfinite(e) or m <= 2 * e:
+        return "inconclusive (2 sem)"
+    if not g.pooled_noise_z() > 3:
+        return "inconclusive (pooled z)"
+    return f"inconclusive ({FLOOR_SYSTEMATIC:.0%})"
 
 
 def what_was_run(runs: list[dict], groups: list[Group]) -> tuple[list[str], bool]:
@@ -103,8 +104,8 @@ def noise_section(groups: list[Group]) -> list[str]:
            "about its floor without flow); *caged* is the share of the floor's variance that comes from "
            "bounded nets (grains rattling in a cage). A group is **above noise** when I − floor > 2 sem over "
            f"replicas, pooled z > 3, and I − floor exceeds the estimator's own systematic error, "
-           f"{FLOOR_SYSTEMATIC:.0%} of the floor; otherwise it is *inconclusive* (or *at the floor* when I − "
-           "floor is within 2 sem of 0).", ""]
+           f"{FLOOR_SYSTEMATIC:.0%} of the floor; otherwise it is *inconclusive*, with the first of the three "
+           "tests it misses.", ""]
     rows = []
     for g in groups:
         if not g.n:
