@@ -67,7 +67,7 @@ class FlowTracker {
   std::vector<long> period_vertical_, period_horizontal_;
   long period_gross_count_ = 0;
   // Per face, vertical faces first: gross crossings over the window, and the nets of
-  // every closed period (4 bytes a face a period: 0.8 MB for the paper scene's window).
+  // every closed period (4 bytes a face a period: 0.2 MB for the paper scene's 80-period window).
   std::vector<long> face_gross_;
   std::vector<int> period_nets_;
   std::vector<int> face_group_;
