@@ -98,7 +98,8 @@ std::string CaseSummaryJson(const SceneDef& scene, const CaseResult& r, const st
         {"wall_time_limit_s", JsonNumber(scene.run.wall_time_limit_s)},
         {"torn_strain", JsonNumber(scene.run.torn_strain)}}},
       {"init",
-       {{"preshake_periods", scene.init.preshake_periods},
+       {{"settle_dt_factor", JsonNumber(scene.init.settle_dt_factor)},
+        {"preshake_periods", scene.init.preshake_periods},
         {"preshake_gamma", JsonNumber(scene.init.preshake_gamma)},
         {"preshake_omega", JsonNumber(scene.init.preshake_omega)}}}};
   j["status"] = StatusName(r.status);

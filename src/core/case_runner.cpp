@@ -305,11 +305,8 @@ CaseResult RunCase(const SceneDef& scene, const CaseHooks& hooks) { return CaseR
 double EstimatedCaseCost(const SceneDef& scene) {
   const StepPlan plan = StepPlan::For(scene);
   const double per_grain = plan.per_grain;
-  const double dt = plan.dt;
-  const double run_time = scene.run.periods * plan.period;
-  const double settle_time = scene.init.drag_time + scene.init.free_settle_time +
-                             scene.init.preshake_periods * 2.0 * std::numbers::pi / scene.init.preshake_omega;
-  return scene.grains.count * per_grain * (run_time + settle_time) / dt;
+  const double run_steps = scene.run.periods * plan.period / plan.dt;
+  return scene.grains.count * per_grain * (run_steps + static_cast<double>(plan.PreparationSteps()));
 }
 
 }  // namespace vibrobed

@@ -26,8 +26,6 @@ bool SiteIsClear(const World& world, double x, double z) {
   return true;
 }
 
-long StepsFor(double duration, double dt) { return std::lround(std::max(0.0, duration) / dt); }
-
 VesselMotion PreshakeDrive(const SceneDef& scene, double t0) {
   VesselMotion m;
   m.omega = scene.init.preshake_omega;
@@ -80,15 +78,6 @@ void PlaceGrainsOnLattice(World& world, std::uint64_t seed) {
   }
 }
 
-long SettleSteps(const World& world) {
-  const InitDef& init = world.scene().init;
-  long steps = StepsFor(init.drag_time, world.dt()) + StepsFor(init.free_settle_time, world.dt());
-  if (init.preshake_periods > 0) {
-    steps += StepsFor(init.preshake_periods * 2 * std::numbers::pi / init.preshake_omega, world.dt());
-  }
-  return steps;
-}
-
 VesselMotion CaseDrive(const World& world) {
   const SceneDef& scene = world.scene();
   if (!scene.drive.enabled) return VesselMotion::AtRest();
@@ -102,18 +91,20 @@ VesselMotion CaseDrive(const World& world) {
 bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress,
                          const std::function<bool()>& stop) {
   const SceneDef& scene = world.scene();
-  const double dt = world.dt();
-  const long drag_steps = StepsFor(scene.init.drag_time, dt);
-  const long free_steps = StepsFor(scene.init.free_settle_time, dt);
-  const long shake_steps =
-      scene.init.preshake_periods > 0
-          ? StepsFor(scene.init.preshake_periods * 2 * std::numbers::pi / scene.init.preshake_omega, dt)
-          : 0;
-  const long total = drag_steps + free_steps + shake_steps;
+  const StepPlan& plan = world.plan();
+  const long total = plan.PreparationSteps();
+  // A settling step other than the run's (init.settle_dt_factor != 1) is set
+  // before the first force evaluation and undone before the pre-shake; with
+  // factor 1 the World keeps its step throughout and every bit as before.
+  const bool own_settle_step = plan.settle_dt != plan.dt;
 
   world.SetBodyActive(kExtensionBody, true);
   world.SetVesselMotion(VesselMotion::AtRest());
-  world.SetTime(-static_cast<double>(total) * dt);
+  // The preparation ends at t = 0 (the factor-1 start is spelled as it always was, for the bits).
+  world.SetTime(own_settle_step ? -static_cast<double>(plan.drag_steps + plan.free_steps) * plan.settle_dt -
+                                      static_cast<double>(plan.preshake_steps) * plan.dt
+                                : -static_cast<double>(total) * plan.dt);
+  if (own_settle_step) world.SetTimeStep(plan.settle_dt);
   PlaceGrainsOnLattice(world, seed);
   world.Refresh();
 
@@ -132,12 +123,16 @@ bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<v
     }
   };
   world.SetDrag(scene.init.drag);
-  run(drag_steps);
+  run(plan.drag_steps);
   world.SetDrag(0.0);
-  run(free_steps);
-  if (shake_steps > 0) {
+  run(plan.free_steps);
+  if (own_settle_step) {
+    world.SetTimeStep(plan.dt);
+    world.Refresh();
+  }
+  if (plan.preshake_steps > 0) {
     world.SetVesselMotion(PreshakeDrive(scene, world.time()));
-    run(shake_steps);
+    run(plan.preshake_steps);
   }
   if (stopped) return false;
   world.SetBodyActive(kExtensionBody, false);

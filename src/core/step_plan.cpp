@@ -1,6 +1,8 @@
 #include "vibrobed/core/step_plan.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "vibrobed/core/scene_checks.hpp"
 
@@ -11,6 +13,10 @@ double AmplitudeFor(double gamma, double g, double omega) { return gamma * g / (
 double StiffnessScale(const SceneDef& scene) { return scene.contact.stiffness_scale; }
 double DampingScale(const SceneDef& scene) { return std::sqrt(scene.contact.stiffness_scale); }
 double DtTarget(const SceneDef& scene) { return scene.run.dt / DampingScale(scene); }
+
+namespace {
+long StepsFor(double duration, double dt) { return std::lround(std::max(0.0, duration) / dt); }
+}  // namespace
 
 StepPlan StepPlan::For(const SceneDef& scene) {
   StepPlan plan;
@@ -26,6 +32,13 @@ StepPlan StepPlan::For(const SceneDef& scene) {
   plan.contact_gamma = scene.contact.gamma * DampingScale(scene);
   plan.plate_k = scene.plate.k * s;
   plan.containment_k = scene.containment.k * s;
+  const InitDef& init = scene.init;
+  plan.settle_dt = plan.dt * init.settle_dt_factor;
+  plan.drag_steps = StepsFor(init.drag_time, plan.settle_dt);
+  plan.free_steps = StepsFor(init.free_settle_time, plan.settle_dt);
+  plan.preshake_steps =
+      init.preshake_periods > 0 ? StepsFor(init.preshake_periods * 2 * std::numbers::pi / init.preshake_omega, plan.dt)
+                                : 0;
   return plan;
 }
 

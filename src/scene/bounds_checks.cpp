@@ -54,7 +54,7 @@ double StepsPerCase(const SceneDef& def) {
   const double per_period = std::max(1.0, StepsPerPeriod(def));
   const double dt = DrivePeriod(def) / per_period;
   const double run = std::max(1.0, std::round(def.run.periods)) * per_period;
-  const double settle = (def.init.drag_time + def.init.free_settle_time) / dt;
+  const double settle = (def.init.drag_time + def.init.free_settle_time) / (dt * def.init.settle_dt_factor);
   const double preshake = def.init.preshake_periods * (2.0 * std::numbers::pi / def.init.preshake_omega) / dt;
   return run + settle + preshake;
 }
@@ -75,6 +75,7 @@ std::optional<KeyProblem> CheckSteps(const SceneDef& def) {
                 {VIBROBED_CANDIDATE("run.periods", run.periods), VIBROBED_CANDIDATE("run.dt", run.dt),
                  VIBROBED_CANDIDATE("drive.omega", drive.omega), VIBROBED_CANDIDATE("init.drag_time", init.drag_time),
                  VIBROBED_CANDIDATE("init.free_settle_time", init.free_settle_time),
+                 VIBROBED_CANDIDATE("init.settle_dt_factor", init.settle_dt_factor),
                  VIBROBED_CANDIDATE("init.preshake_periods", init.preshake_periods),
                  VIBROBED_CANDIDATE("init.preshake_omega", init.preshake_omega)});
     return KeyProblem{key, fmt::format("the case would take {:.3g} time steps of {:.6g} (run.periods, init.drag_time, "

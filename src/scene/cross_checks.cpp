@@ -51,6 +51,16 @@ std::optional<KeyProblem> CheckRun(const SceneDef& def) {
                                             "{:g}/omega_max {:.6g} = {:.6g}",
                                             what, def.run.max_dt_fraction, integrator, bound, limit, allowed)};
   }
+  // The settling stages step dt x init.settle_dt_factor: the same limit holds there.
+  const double settle_dt = dt * def.init.settle_dt_factor;
+  if (settle_dt > allowed) {
+    return KeyProblem{"init.settle_dt_factor",
+                      fmt::format("settling step too large: init.settle_dt_factor {:.6g} x actual dt {:.6g} = {:.6g} "
+                                  "exceeds run.max_dt_fraction {:.6g} x the {} stability limit {:g}/omega_max {:.6g} = "
+                                  "{:.6g}",
+                                  def.init.settle_dt_factor, dt, settle_dt, def.run.max_dt_fraction, integrator, bound,
+                                  limit, allowed)};
+  }
   return std::nullopt;
 }
 

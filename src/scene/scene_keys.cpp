@@ -308,6 +308,7 @@ const auto kKeys = std::to_array<KeySpec>({
     {"init", "drag", [](SceneDef& d, N n) { d.init.drag = NonNegative(n); }},
     {"init", "drag_time", [](SceneDef& d, N n) { d.init.drag_time = NonNegative(n); }},
     {"init", "free_settle_time", [](SceneDef& d, N n) { d.init.free_settle_time = NonNegative(n); }},
+    {"init", "settle_dt_factor", [](SceneDef& d, N n) { d.init.settle_dt_factor = Positive(n); }},
     {"init", "preshake_periods", [](SceneDef& d, N n) { d.init.preshake_periods = NonNegativeInt(n); }},
     {"init", "preshake_gamma", [](SceneDef& d, N n) { d.init.preshake_gamma = NonNegative(n); }},
     {"init", "preshake_omega", [](SceneDef& d, N n) { d.init.preshake_omega = Positive(n); }},

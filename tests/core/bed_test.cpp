@@ -12,6 +12,7 @@
 #include "vibrobed/core/measure/surface_level.hpp"
 #include "vibrobed/core/random.hpp"
 #include "vibrobed/core/scene_checks.hpp"
+#include "vibrobed/core/step_plan.hpp"
 #include "vibrobed/core/world.hpp"
 #include "vibrobed/testing/scene_builders.hpp"
 
@@ -74,6 +75,55 @@ TEST(BedStatic, ForceBalanceAndSurfaceWithoutTube) {
   // docs/MODEL.md §8: surface (no tube, m = 15) ~ 74-80.
   EXPECT_GE(levels.z_outside, 74.0);
   EXPECT_LE(levels.z_outside, 80.0);
+}
+
+// init.settle_dt_factor 5 (docs/STATISTICS.md §4.2): the settling stages in a
+// fifth of the steps reach the same static bed: the weight is carried, the
+// surface is where the fine steps put it, and the clock and the step are the
+// run's again at t = 0.
+TEST(BedStatic, CoarseSettlingStepsReachTheSameStaticBed) {
+  SceneDef fine = scenes::Maeno1995NoTube();
+  SceneDef coarse = fine;
+  coarse.init.settle_dt_factor = 5.0;
+  const auto a = Settled(fine);
+  const auto b = Settled(coarse);
+  ASSERT_FALSE(a->failure().has_value());
+  ASSERT_FALSE(b->failure().has_value());
+  const StepPlan& plan = b->plan();
+  EXPECT_EQ(plan.settle_dt, 5.0 * plan.dt);
+  EXPECT_EQ(b->step_count(), plan.drag_steps + plan.free_steps);
+  EXPECT_NEAR(static_cast<double>(b->step_count()), static_cast<double>(a->step_count()) / 5.0, 1.0);
+  EXPECT_EQ(b->time(), 0.0);
+  EXPECT_EQ(b->dt(), a->dt());
+  const double za = MeasureSurfaceLevels(*a).z_outside;
+  const double zb = MeasureSurfaceLevels(*b).z_outside;
+  const Balance fb = VerticalForce(*b);
+  std::printf("settled with factor 1 / 5: surface %.2f / %.2f, factor 5: wall force %.2f (weight %.0f), KE %.3g\n",
+              za, zb, fb.mean, kWeight, fb.ke);
+  EXPECT_NEAR(fb.now, kWeight, 0.01 * kWeight);
+  EXPECT_NEAR(fb.mean, kWeight, 0.01 * kWeight);
+  // One seed's packings differ grain by grain; their surfaces agree within a
+  // quarter of a grain diameter (docs/MODEL.md §8: 74-80 over seeds).
+  EXPECT_NEAR(zb, za, 1.5);
+  EXPECT_GE(zb, 74.0);
+  EXPECT_LE(zb, 80.0);
+}
+
+// The pre-shake always steps the run's dt: with it the factor changes only
+// the settling stages' count of steps.
+TEST(StepPlanPreparation, FactorScalesOnlyTheSettlingStages) {
+  SceneDef s = scenes::Maeno1995();
+  s.init.preshake_periods = 4;
+  const StepPlan one = StepPlan::For(s);
+  s.init.settle_dt_factor = 5.0;
+  const StepPlan five = StepPlan::For(s);
+  EXPECT_EQ(one.settle_dt, one.dt);
+  EXPECT_EQ(five.dt, one.dt);
+  EXPECT_EQ(five.preshake_steps, one.preshake_steps);
+  EXPECT_EQ(one.preshake_steps, std::lround(4 * 2 * std::numbers::pi / s.init.preshake_omega / one.dt));
+  EXPECT_EQ(five.drag_steps, std::lround(s.init.drag_time / (5.0 * one.dt)));
+  EXPECT_EQ(five.free_steps, std::lround(s.init.free_settle_time / (5.0 * one.dt)));
+  EXPECT_EQ(five.PreparationSteps(), five.drag_steps + five.free_steps + five.preshake_steps);
 }
 
 // ---- Lift-off of a single grain ----

@@ -73,6 +73,7 @@ fill_height = 400.0
 drag = 2.0
 drag_time = 40.0
 free_settle_time = 20.0
+settle_dt_factor = 1.0
 preshake_periods = 0
 preshake_gamma = 6.0
 preshake_omega = 3.0
@@ -143,6 +144,7 @@ fill_height = 500
 drag = 3
 drag_time = 30
 free_settle_time = 10
+settle_dt_factor = 2
 preshake_periods = 10
 preshake_gamma = 5.5
 preshake_omega = 2.5
@@ -201,6 +203,7 @@ strobe_phase = 0.75
   EXPECT_EQ(def.init.drag, 3.0);
   EXPECT_EQ(def.init.drag_time, 30.0);
   EXPECT_EQ(def.init.free_settle_time, 10.0);
+  EXPECT_EQ(def.init.settle_dt_factor, 2.0);
   EXPECT_EQ(def.init.preshake_periods, 10);
   EXPECT_EQ(def.init.preshake_gamma, 5.5);
   EXPECT_EQ(def.init.preshake_omega, 2.5);

@@ -1,6 +1,7 @@
 // InputError messages: "FILE:LINE: key 'section.key': reason", one line.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -74,6 +75,18 @@ TEST(SceneErrors, DtJustBelowTheLimitIsAccepted) {
   def.run.dt = 0.9 * StableDtLimit(def);
   ASSERT_LE(ActualDt(def), StableDtLimit(def));
   EXPECT_NO_THROW(BuildText("[run]\ndt = " + G6(def.run.dt) + "\n"));
+}
+
+TEST(SceneErrors, SettlingStepAboveTheLimitNamesItsFactor) {
+  SceneDef def;
+  const double factor = std::ceil(1.01 * StableDtLimit(def) / ActualDt(def));
+  const InputError e =
+      CatchInputError([&] { BuildText("[init]\ndrag = 2.0\nsettle_dt_factor = " + G6(factor) + "\n", "s.toml"); });
+  EXPECT_EQ(e.key(), "init.settle_dt_factor");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_TRUE(Contains(e.what(), "settling step too large")) << e.what();
+  EXPECT_TRUE(Contains(e.what(), G6(StableDtLimit(def)))) << e.what();
+  EXPECT_NO_THROW(BuildText("[init]\nsettle_dt_factor = " + G6(factor - 1.0) + "\n"));
 }
 
 TEST(SceneErrors, MaxDtFractionTightensTheLimit) {

@@ -97,6 +97,7 @@ inline void ExpectSameDef(const SceneDef& a, const SceneDef& b) {
   EXPECT_EQ(a.init.drag, b.init.drag);
   EXPECT_EQ(a.init.drag_time, b.init.drag_time);
   EXPECT_EQ(a.init.free_settle_time, b.init.free_settle_time);
+  EXPECT_EQ(a.init.settle_dt_factor, b.init.settle_dt_factor);
   EXPECT_EQ(a.init.preshake_periods, b.init.preshake_periods);
   EXPECT_EQ(a.init.preshake_gamma, b.init.preshake_gamma);
   EXPECT_EQ(a.init.preshake_omega, b.init.preshake_omega);

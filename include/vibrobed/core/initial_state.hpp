@@ -29,9 +29,6 @@ void PlaceGrainsOnLattice(World& world, std::uint64_t seed);
 bool PrepareInitialState(World& world, std::uint64_t seed, const std::function<void(double)>& progress = {},
                          const std::function<bool()>& stop = {});
 
-// Number of settling steps PrepareInitialState takes (for progress and cost estimates).
-long SettleSteps(const World& world);
-
 // The case's vessel motion, starting at t = 0 (at rest without the "vibration" effect).
 VesselMotion CaseDrive(const World& world);
 

@@ -124,6 +124,10 @@ struct InitDef {
   double drag = 2.0;               // global drag coefficient during the first settle stage
   double drag_time = 40.0;         // time units with drag
   double free_settle_time = 20.0;  // time units with the model's own damping only
+  // The drag and free-settle stages (vessel at rest) step settle_dt_factor x the
+  // run's dt; 1 keeps every bit. 5 prepares the same state in a fifth of the
+  // steps (docs/STATISTICS.md §4.2); the pre-shake always steps the run's dt.
+  double settle_dt_factor = 1.0;
   int preshake_periods = 0;        // optional pre-shake before t = 0
   double preshake_gamma = 6.0;
   double preshake_omega = 3.0;

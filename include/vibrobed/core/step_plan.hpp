@@ -20,6 +20,13 @@ struct StepPlan {
   double contact_gamma = 0.0;   // contact.gamma x sqrt(s): restitution unchanged
   double plate_k = 0.0;         // plate.k x s
   double containment_k = 0.0;   // containment.k x s
+  // The preparation (docs/MODEL.md §6): the settling stages step settle_dt =
+  // init.settle_dt_factor x dt, the pre-shake steps dt.
+  double settle_dt = 0.0;
+  long drag_steps = 0;          // init.drag_time / settle_dt
+  long free_steps = 0;          // init.free_settle_time / settle_dt
+  long preshake_steps = 0;      // init.preshake_periods x 2 pi / init.preshake_omega / dt
+  long PreparationSteps() const { return drag_steps + free_steps + preshake_steps; }
 
   static StepPlan For(const SceneDef& scene);
 };

@@ -65,6 +65,9 @@ class World {
   void SetVesselMotion(const VesselMotion& motion);
   void SetTime(double t);
   void SetDrag(double drag) { drag_ = drag; }
+  // A step other than the scene's (the preparation's settling stages); call
+  // Refresh() after it, which restarts the Gear predictor at the new step.
+  void SetTimeStep(double dt) { dt_ = dt; }
   void SetBodyActive(Body body, bool active);
 
   const SceneDef& scene() const { return scene_; }
