@@ -51,10 +51,9 @@ std::vector<Aggregate> ComputeAggregates(const CaseSummary& s, std::int64_t grid
       initial[g].push_back(At(s.initial_delta_z, c));
       dz_halves[g].push_back(At(s.delta_z_halves_diff, c));
       i_halves[g].push_back(At(s.I_period_halves_diff, c));
-      if (const double f = At(s.I_noise_floor, c); std::isfinite(f)) {  // NaN: not measured, or an older estimate
-        floor[g].push_back(f);
-        excess[g].push_back(s.I[c] - f);
-      }
+      // NaN (not measured, or an older estimate) is left out by Describe.
+      floor[g].push_back(At(s.I_noise_floor, c));
+      excess[g].push_back(s.I[c] - At(s.I_noise_floor, c));
       folded[g].push_back(At(s.folded_fraction, c));
       contained[g].push_back(At(s.containment_per_period, c));
       if (c < s.stationarity_flags.size() && s.stationarity_flags[c] > 0) ++a.nonstationary;

@@ -21,8 +21,8 @@ TEST(WalkMeanAbs, SmallWalksByEnumeration) {
   // Enumerate all 2^n sign sequences for n <= 16.
   for (long n = 0; n <= 16; ++n) {
     double sum = 0.0;
-    for (long bits = 0; bits < (1L << n); ++bits) sum += std::abs(2.0 * __builtin_popcountl(bits) - n);
-    EXPECT_NEAR(WalkMeanAbs(n), sum / std::pow(2.0, n), 1e-12) << "n = " << n;
+    for (long bits = 0; bits < (1L << n); ++bits) sum += std::abs(2.0 * __builtin_popcountl(static_cast<unsigned long>(bits)) - static_cast<double>(n));
+    EXPECT_NEAR(WalkMeanAbs(n), sum / std::pow(2.0, static_cast<double>(n)), 1e-12) << "n = " << n;
   }
 }
 
@@ -30,8 +30,9 @@ TEST(WalkMeanAbs, LargeWalksApproachTheGaussian) {
   // E|S_n| = sqrt(2n/pi) (1 - 1/(4n) + O(n^-2)) for even n; lgamma of ~n log n leaves
   // ~1e-16 n log n of absolute error in the exponent.
   for (long n : {1000L, 100000L, 10000000L}) {
-    const double gauss = std::sqrt(2.0 * n / std::numbers::pi);
-    EXPECT_NEAR(WalkMeanAbs(n) / gauss, 1.0 - 1.0 / (4.0 * n), 1.0 / (n * static_cast<double>(n)) + 1e-15 * n * std::log(n));
+    const auto x = static_cast<double>(n);
+    const double gauss = std::sqrt(2.0 * x / std::numbers::pi);
+    EXPECT_NEAR(WalkMeanAbs(n) / gauss, 1.0 - 1.0 / (4.0 * x), 1.0 / (x * x) + 1e-15 * x * std::log(x));
   }
 }
 
@@ -73,7 +74,7 @@ struct Window {
         net += nets[p * faces + f];
         gross[f] += std::labs(nets[p * faces + f]);
       }
-      I += std::labs(net);
+      I += static_cast<double>(std::labs(net));
     }
   }
 };
