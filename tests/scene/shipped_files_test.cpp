@@ -163,11 +163,20 @@ TEST(ShippedCampaigns, QuickIsSmall) {
   EXPECT_LT(cost, 5.5e9) << cases << " cases";
 }
 
+// Every campaign file shipped in campaigns/ loads, and every grid point of it
+// builds a valid scene (ranges, the stability limit of run.dt and of the
+// settling step, cross-field rules).
 TEST(ShippedCampaigns, EveryCaseBuilds) {
-  for (const char* name : {"maeno1995.toml", "quick.toml"}) {
-    const CampaignDef c = LoadCampaign(SourceDir() / "campaigns" / name);
-    for (const auto& point : GridPoints(c)) {
-      EXPECT_NO_THROW(BuildCase(c, point)) << name;
+  const auto files = TomlFilesIn(SourceDir() / "campaigns");
+  EXPECT_GE(files.size(), 8U);
+  for (const auto& file : files) {
+    try {
+      const CampaignDef c = LoadCampaign(file);
+      for (const auto& point : GridPoints(c)) {
+        EXPECT_NO_THROW(BuildCase(c, point)) << file;
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << file << ": " << e.what();
     }
   }
 }
