@@ -45,20 +45,14 @@ SHORT = {"run.periods": 4.0, "run.transient_periods": 1, "init.drag_time": 10.0,
          "init.preshake_periods": 0}
 
 # 2 x 2 grid (Γ x Dc; ω is not an axis: every case has the scene's ω = 3), 2 replicas: 8 cases.
-CAMPAIGN = f"""\
-[campaign]
-name = "toolstest"
-scene = "{SCENE}"
-replicas = 2
-seed = 424242
+def campaign_text(name: str, replicas: int, seed: int, axes: str, sets: dict | None = None) -> str:
+    """A campaign on the paper scene with the short runs of SHORT (or `sets`) and the given [axes] lines."""
+    lines = "\n".join(f'"{k}" = {v}' for k, v in (SHORT if sets is None else sets).items())
+    return (f'[campaign]\nname = "{name}"\nscene = "{SCENE}"\nreplicas = {replicas}\nseed = {seed}\n\n'
+            f"[set]\n{lines}\n\n[axes]\n{axes}")
 
-[set]
-{chr(10).join(f'"{k}" = {v}' for k, v in SHORT.items())}
 
-[axes]
-"drive.gamma" = [5.0, 7.0]
-"tube.dc" = [30.0, 18.0]
-"""
+CAMPAIGN = campaign_text("toolstest", 2, 424242, '"drive.gamma" = [5.0, 7.0]\n"tube.dc" = [30.0, 18.0]\n')
 CAMPAIGN_CASES = 8
 CAMPAIGN_GRID = 4
 
@@ -131,20 +125,7 @@ def snapshot_archive(vibrobed, work) -> Path:
 
 # A campaign over two keys that are not the paper's (Γ, ω, Dc stay the scene's 5, 3, 30);
 # contact.gamma is the dashpot, not the drive's Γ. 1 replica: 4 cases.
-GENERIC_CAMPAIGN = f"""\
-[campaign]
-name = "generic"
-scene = "{SCENE}"
-replicas = 1
-seed = 515151
-
-[set]
-{chr(10).join(f'"{k}" = {v}' for k, v in SHORT.items())}
-
-[axes]
-"grains.count" = [150, 200]
-"contact.gamma" = [1.0, 2.0]
-"""
+GENERIC_CAMPAIGN = campaign_text("generic", 1, 515151, '"grains.count" = [150, 200]\n"contact.gamma" = [1.0, 2.0]\n')
 
 
 @pytest.fixture(scope="session")
