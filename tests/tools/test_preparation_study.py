@@ -9,29 +9,72 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SCENE, SHORT, sweep
+from conftest import SHORT, campaign_text, sweep
 from vibrobed import archive as va
 from vibrobed.studies import preparation as prep
+from vibrobed.studies import preparation_long as plong
 
-CAMPAIGN = f"""\
-[campaign]
-name = "preptest"
-scene = "{SCENE}"
-replicas = 3
-seed = 777
-
-[set]
-{chr(10).join(f'"{k}" = {v}' for k, v in SHORT.items())}
-
-[axes]
-"drive.gamma" = [5.0]
-"init.settle_dt_factor" = [1.0, 5.0]
-"""
+CAMPAIGN = campaign_text("preptest", 3, 777, '"drive.gamma" = [5.0]\n"init.settle_dt_factor" = [1.0, 5.0]\n')
 
 
 @pytest.fixture(scope="module")
 def prep_archive(vibrobed, work) -> Path:
     return sweep(vibrobed, work / "preparation", "preptest", CAMPAIGN)
+
+
+LONG_SET = {k: v for k, v in SHORT.items() if k != "init.preshake_periods"} | {"run.periods": 12.0}
+LONG_CAMPAIGN = campaign_text("preplongtest", 2, 778, '"init.preshake_periods" = [2, 0]\n"tube.columns" = [true, false]\n',
+                              LONG_SET)
+SMALL = {"block": 4, "shipped": (1, 5), "late": 4}  # 12 periods: 3 blocks, window 1-4, late 8-11
+
+
+@pytest.fixture(scope="module")
+def long_archive(vibrobed, work) -> Path:
+    return sweep(vibrobed, work / "preparation_long", "preplongtest", LONG_CAMPAIGN)
+
+
+def test_long_runs_give_block_means_and_late_changes_of_the_archives_series(long_archive):
+    data = plong.numbers(str(long_archive), **SMALL)
+    row = plong.row_numbers(str(long_archive), **SMALL)
+    assert len(data["pairs"]) == 2 and len(row["points"]) == 4  # tube and no tube, each paired by pre-shake
+    with va.open_archive(str(long_archive)) as a:
+        series = np.asarray(a.case("delta_z"), dtype=float)
+        for p in row["points"]:
+            g = next(g for g in range(a.grid_points) if a.grid_values(g) == p["axes"])
+            cases = a.cases_of(g)
+            assert p["n"] == 2 and len(p["blocks"]) == 3
+            assert p["blocks"][1][0] == pytest.approx(float(np.mean(series[cases, 4:8])), rel=1e-12)
+            assert p["shipped"][0] == pytest.approx(float(np.mean(series[cases, 1:5])), rel=1e-12)
+            change = series[cases, 8:12].mean(axis=1) - series[cases, 1:5].mean(axis=1)
+            assert p["late_minus_shipped"][0] == pytest.approx(float(change.mean()), rel=1e-12)
+    for pair in data["pairs"]:
+        assert pair["shaken"]["axes"]["init.preshake_periods"] == 2
+        assert pair["none"]["axes"]["init.preshake_periods"] == 0
+        assert pair["shaken"]["axes"]["tube.columns"] == pair["none"]["axes"]["tube.columns"]
+        g, e = plong.gap(pair, 2)
+        assert g == pytest.approx(pair["shaken"]["blocks"][2][0] - pair["none"]["blocks"][2][0])
+    lines = plong.section(data, "figures") + plong.row_section(row)
+    assert "## 5. Do the two preparations meet?" in lines and "## 6. Is the shipped window long enough at ω 5?" in lines
+    assert any(line.startswith("| Γ 5, ω 3, no tube (at the D_c 30 place) |") for line in lines)
+
+
+def test_long_archive_too_short_or_without_the_axis_is_refused(long_archive, campaign_archive):
+    with pytest.raises(va.ArchiveError, match="too short"):
+        plong.row_numbers(str(long_archive))  # 12 periods against the shipped window 60-139
+    with pytest.raises(va.ArchiveError, match="init.preshake_periods"):
+        plong.numbers(str(campaign_archive), **SMALL)
+
+
+def test_gap_readings():
+    def pair(shipped_gap, last_gap, sem=1.0):
+        side = lambda m: {"shipped": [m, sem / math.sqrt(2)], "blocks": [[0.0, 1.0], [m, sem / math.sqrt(2)]]}  # noqa: E731
+        shaken = side(0.0)
+        shaken["shipped"][0], shaken["blocks"][1][0] = shipped_gap, last_gap
+        return {"none": side(0.0), "shaken": shaken}
+    assert plong.reading(pair(5.0, 1.0)) == "closes"
+    assert plong.reading(pair(5.0, 4.0)) == "stays"
+    assert plong.reading(pair(1.0, 1.0)) == "inconclusive"  # never apart beyond 3 sem
+    assert plong.reading(pair(5.0, 2.5)) == "inconclusive"
 
 
 def test_page_from_a_real_sweep_carries_the_archives_numbers(prep_archive, tmp_path):

@@ -11,8 +11,8 @@ equivalent when no difference is found: neither a common shift over the pairs
 (Σ z² against χ² with one degree of freedom per pair), each at p < 0.01, and
 the same flags as at factor 1.
 
-    python3 -m vibrobed.studies.preparation ARCHIVE --docs docs     # write
-    python3 -m vibrobed.studies.preparation --docs docs --check     # 0 when current
+    python3 -m vibrobed.studies.preparation ARCHIVE --long LONG_ARCHIVE --docs docs   # write
+    python3 -m vibrobed.studies.preparation --docs docs --check                       # 0 when current
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import numpy as np
 
 from .. import archive as va
 from ..stats import mean_sem
+from . import preparation_long
 from .verdicts import QUICK_NUMBERS, SIGNIFICANCE, check_current, combine, fingerprint, letters, pm, pval
 
 FACTOR_KEY = "init.settle_dt_factor"
@@ -291,10 +292,10 @@ def _preshake(pairs: list[dict]) -> tuple[list[str], list[str]]:
     return lines, reading
 
 
-def render(data: dict) -> str:
+def render(data: dict, rel: str = "figures") -> str:
     pairs = data["pairs"]
     fs = ", ".join(f"{f:g}" for f in sorted({p["value"] for p in pairs}))
-    lines = ["# A cheaper preparation: the settling stages at a larger step", "",
+    lines = ["# Preparation: a cheaper settling, the pre-shake, and the window at ω 5", "",
              "<!-- Written by `python3 -m vibrobed.studies.preparation` (tools/vibrobed/studies/preparation.py) "
              f"from the archive named below, through docs/figures/{NUMBERS}; the test "
              "test_shipped_preparation_page_is_current (tests/tools) compares the two. Rerun it rather than "
@@ -305,7 +306,9 @@ def render(data: dict) -> str:
              f"`init.settle_dt_factor` lets those stages step a multiple of dt (here {fs}; the pre-shake and the "
              "run keep the run's dt). This page asks whether the bed so prepared is the same bed: each grid point "
              "at the larger step is compared with its twin at the run's step (every other axis equal, "
-             "independent seeds).", "",
+             "independent seeds), §1–3. The same archive compares the shipped pre-shake with none (§4); longer "
+             "runs ask whether the two preparations meet (§5) and whether the shipped window reaches the late "
+             "state along the ω 5 row (§6), when their archives are given.", "",
              "## What was run", "",
              f"`{data['archive']}` (code {data['commit']}), campaign `{data['campaign']}`: {data['cases']} cases, "
              f"{data['done']} done, {data['failed']} failed, {data['campaign_wall_s'] / 60:.1f} min of campaign "
@@ -313,7 +316,9 @@ def render(data: dict) -> str:
     bed, same, comps = _same_bed(pairs)
     checks, differ = _same_checks(pairs)
     shake, shake_reading = _preshake(data.get("preshake_pairs", []))
-    lines += bed + checks + _cost(pairs) + shake + ["## Reading", ""]
+    long = preparation_long.section(data["long"], rel) if data.get("long") else []
+    long += preparation_long.row_section(data["row"]) if data.get("row") else []
+    lines += bed + checks + _cost(pairs) + shake + long + ["## Reading", ""]
     if same and differ == 0:
         i, dz = comps["I_relative"], comps["delta_z"]
         lines += ["**The settling step.** No difference is found between the bed settled at the larger step and "
@@ -332,10 +337,15 @@ def render(data: dict) -> str:
     return "\n".join(lines)
 
 
-def write(path: str, docs: Path) -> None:
+def write(path: str, docs: Path, long_path: str | None = None, row_path: str | None = None) -> None:
     data = numbers(path)
     figures = docs / "figures"
     figures.mkdir(parents=True, exist_ok=True)
+    if long_path:
+        data["long"] = preparation_long.numbers(long_path)
+        preparation_long.figure(data["long"], figures)
+    if row_path:
+        data["row"] = preparation_long.row_numbers(row_path)
     data["physics_fingerprint"] = fingerprint(figures / QUICK_NUMBERS)
     (figures / NUMBERS).write_text(json.dumps(data, indent=1, allow_nan=True) + "\n")
     (docs / PAGE).write_text(render(data))
@@ -347,13 +357,16 @@ def check(docs: Path) -> int:
         print(f"{PAGE} is stale: {numbers_file} is missing", file=sys.stderr)
         return 1
     data = json.loads(numbers_file.read_text())
-    return check_current(PAGE, docs / PAGE, render(data), docs / "figures", (), data.get("physics_fingerprint", ""),
-                         "run campaigns/preparation.toml again")
+    names = (preparation_long.FIGURE,) if data.get("long") else ()
+    return check_current(PAGE, docs / PAGE, render(data), docs / "figures", names,
+                         data.get("physics_fingerprint", ""), "run campaigns/preparation*.toml again")
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.preparation", description=__doc__.split("\n\n")[0])
     p.add_argument("archive", nargs="?", help="archive of campaigns/preparation.toml")
+    p.add_argument("--long", help="archive of campaigns/preparation_long.toml (section 5)")
+    p.add_argument("--row", help="archive of campaigns/window_omega5.toml (section 6)")
     p.add_argument("--docs", type=Path, default=Path("docs"), help="the docs directory (page and figures/)")
     p.add_argument("--check", action="store_true", help="exit 1 if the page is not what the stored numbers give, "
                    "or the numbers predate the current physics")
@@ -363,7 +376,7 @@ def main(argv=None) -> int:
     if not args.archive:
         p.error("an archive is needed unless --check")
     try:
-        write(args.archive, args.docs)
+        write(args.archive, args.docs, args.long, args.row)
     except va.ArchiveError as e:
         print(f"preparation: {e}", file=sys.stderr)
         return 2
