@@ -35,7 +35,7 @@ def long_archive(vibrobed, work) -> Path:
 
 def test_long_runs_give_block_means_and_late_changes_of_the_archives_series(long_archive):
     data = plong.numbers(str(long_archive), **SMALL)
-    row = plong.row_numbers(str(long_archive), **SMALL)
+    row = plong.row_numbers([str(long_archive)], **SMALL)
     assert len(data["pairs"]) == 2 and len(row["points"]) == 4  # tube and no tube, each paired by pre-shake
     with va.open_archive(str(long_archive)) as a:
         series = np.asarray(a.case("delta_z"), dtype=float)
@@ -54,13 +54,13 @@ def test_long_runs_give_block_means_and_late_changes_of_the_archives_series(long
         g, e = plong.gap(pair, 2)
         assert g == pytest.approx(pair["shaken"]["blocks"][2][0] - pair["none"]["blocks"][2][0])
     lines = plong.section(data, "figures") + plong.row_section(row)
-    assert "## 5. Do the two preparations meet?" in lines and "## 6. Is the shipped window long enough at ω 5?" in lines
+    assert "## 5. Do the two preparations meet?" in lines and "## 6. Is the shipped window long enough at ω 3?" in lines
     assert any(line.startswith("| Γ 5, ω 3, no tube (at the D_c 30 place) |") for line in lines)
 
 
 def test_long_archive_too_short_or_without_the_axis_is_refused(long_archive, campaign_archive):
     with pytest.raises(va.ArchiveError, match="too short"):
-        plong.row_numbers(str(long_archive))  # 12 periods against the shipped window 60-139
+        plong.row_numbers([str(long_archive)])  # 12 periods against the shipped window 60-139
     with pytest.raises(va.ArchiveError, match="init.preshake_periods"):
         plong.numbers(str(campaign_archive), **SMALL)
 

@@ -11,8 +11,8 @@ equivalent when no difference is found: neither a common shift over the pairs
 (Σ z² against χ² with one degree of freedom per pair), each at p < 0.01, and
 the same flags as at factor 1.
 
-    python3 -m vibrobed.studies.preparation ARCHIVE --long LONG_ARCHIVE --docs docs   # write
-    python3 -m vibrobed.studies.preparation --docs docs --check                       # 0 when current
+    python3 -m vibrobed.studies.preparation ARCHIVE --long LONG --row ROW [--row ROW] --docs docs   # write
+    python3 -m vibrobed.studies.preparation --docs docs --check                                     # 0 when current
 """
 
 from __future__ import annotations
@@ -337,15 +337,15 @@ def render(data: dict, rel: str = "figures") -> str:
     return "\n".join(lines)
 
 
-def write(path: str, docs: Path, long_path: str | None = None, row_path: str | None = None) -> None:
+def write(path: str, docs: Path, long_path: str | None = None, row_paths: list[str] | None = None) -> None:
     data = numbers(path)
     figures = docs / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     if long_path:
         data["long"] = preparation_long.numbers(long_path)
         preparation_long.figure(data["long"], figures)
-    if row_path:
-        data["row"] = preparation_long.row_numbers(row_path)
+    if row_paths:
+        data["row"] = preparation_long.row_numbers(row_paths)
     data["physics_fingerprint"] = fingerprint(figures / QUICK_NUMBERS)
     (figures / NUMBERS).write_text(json.dumps(data, indent=1, allow_nan=True) + "\n")
     (docs / PAGE).write_text(render(data))
@@ -366,7 +366,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m vibrobed.studies.preparation", description=__doc__.split("\n\n")[0])
     p.add_argument("archive", nargs="?", help="archive of campaigns/preparation.toml")
     p.add_argument("--long", help="archive of campaigns/preparation_long.toml (section 5)")
-    p.add_argument("--row", help="archive of campaigns/window_omega5.toml (section 6)")
+    p.add_argument("--row", action="append", help="archive of campaigns/window_omega*.toml (section 6; "
+                   "repeat for several)")
     p.add_argument("--docs", type=Path, default=Path("docs"), help="the docs directory (page and figures/)")
     p.add_argument("--check", action="store_true", help="exit 1 if the page is not what the stored numbers give, "
                    "or the numbers predate the current physics")

@@ -166,10 +166,17 @@ def figure(data: dict, fig_dir: Path) -> Path:
     return out
 
 
-def row_numbers(path: str, block: int = BLOCK, shipped: tuple[int, int] = SHIPPED, late: int = LATE) -> dict:
-    """Every grid point of a long campaign: the shipped window against the late periods of the same runs."""
-    run, points = _blocks(path, block, None, shipped, late)
-    return dict(run, points=points)
+def row_numbers(paths: list[str], block: int = BLOCK, shipped: tuple[int, int] = SHIPPED, late: int = LATE) -> dict:
+    """Every grid point of long campaigns: the shipped window against the late periods of the same runs."""
+    runs, points = [], []
+    for path in paths:
+        run, pts = _blocks(path, block, None, shipped, late)
+        runs.append(run)
+        points += pts
+    if len({(r["periods"], tuple(r["shipped"]), r["late"]) for r in runs}) > 1:
+        raise va.ArchiveError(f"{', '.join(paths)}: the archives differ in their periods")
+    return {"runs": runs, "periods": runs[0]["periods"], "shipped": runs[0]["shipped"], "late": late,
+            "points": points}
 
 
 def _point(p: dict) -> str:
@@ -185,9 +192,11 @@ def row_section(data: dict) -> list[str]:
     lo, hi = data["shipped"]
     n, late = data["periods"], data["late"]
     pts = data["points"]
-    lines = ["## 6. Is the shipped window long enough at ω 5?", "",
-             f"`{data['archive']}` (code {data['commit']}), `campaigns/window_omega5.toml`: the paper's ω 5 row "
-             f"with the shipped preparation, run for {n} periods, {pts[0]['n'] if pts else 0} replicas per point. "
+    omegas = " and ".join(f"{w:g}" for w in sorted({p["omega"] for p in pts}))
+    runs = "; ".join(f"`{r['archive']}` (code {r['commit']})" for r in data["runs"])
+    lines = [f"## 6. Is the shipped window long enough at ω {omegas}?", "",
+             f"{runs}, `campaigns/window_omega*.toml`: grid points at ω {omegas} with the shipped preparation, "
+             f"run for {n} periods, {pts[0]['n'] if pts else 0} replicas per point. "
              f"Per replica, Δz over the shipped window ({lo}–{hi - 1}) and over the last {late} periods "
              f"({n - late}–{n - 1}); the change is late minus shipped, mean ± sem over the replicas (paired, the "
              "same runs). The no-tube controls measure at the tube's place (docs/SCENES.md).", ""]
@@ -212,8 +221,8 @@ def row_section(data: dict) -> list[str]:
     # Pooled by kind of point: a common drift that no single point resolves.
     groups = {}
     for p in pts:
-        kind = ("no tube" if p["axes"].get("tube.columns") is False else
-                f"tube, D_c {p['dc']:g}" if math.isfinite(p["dc"]) else "no tube")
+        kind = f"ω {p['omega']:g}, " + ("no tube" if p["axes"].get("tube.columns") is False else
+                                         f"tube, D_c {p['dc']:g}" if math.isfinite(p["dc"]) else "no tube")
         d, e = p["late_minus_shipped"]
         groups.setdefault(kind, []).append({"estimate": d, "se": e})
     pooled = []
