@@ -1,7 +1,10 @@
 """Every shipped scene and campaign runs to completion at its own settings,
-shortened only in length (fewer periods, a shorter settle, one point of each
-axis): a shipped file that fails at its defaults is a defect (the no-tube control
-once did, on a torn-strain threshold set in the other scene only)."""
+shortened only in length (fewer periods, the settling in a fifth of the steps,
+one pre-shake period, one point of each axis): a shipped file that fails at its
+defaults is a defect (the no-tube control once did, on a torn-strain threshold
+set in the other scene only). The settling keeps its full time: cut short, it
+left grains falling into the pre-shake, which tore one (docs/PREPARATION.md
+shows that the fifth of the steps prepares the same bed)."""
 
 import tomllib
 from pathlib import Path
@@ -13,7 +16,12 @@ from vibrobed_app_tests import EXIT_DONE, SOURCE_DIR, vibrobed
 
 SCENES = sorted((SOURCE_DIR / "campaigns" / "scenes").glob("*.toml"))
 CAMPAIGNS = sorted((SOURCE_DIR / "campaigns").glob("*.toml"))
-SHORTER = {"run.periods": 3.0, "run.transient_periods": 1, "init.drag_time": 5.0, "init.free_settle_time": 2.0}
+SHORTER = {"run.periods": 3.0, "run.transient_periods": 1, "init.settle_dt_factor": 5.0}
+PRESHAKE = {"init.preshake_periods": 1}  # where the scene has a pre-shake, one period of it runs
+
+
+def has_preshake(scene: Path) -> bool:
+    return "preshake_periods" in scene.read_text()
 
 
 def test_every_shipped_file_is_covered():
@@ -26,9 +34,8 @@ def test_shipped_scene_runs_to_completion(scene, tmp_path):
     args = ["run", scene, "--json"]
     for key, value in SHORTER.items():
         args += ["--set", f"{key}={value}"]
-    # Keep one pre-shake period where the scene has a pre-shake, so that stage runs too.
-    if "preshake_periods" in scene.read_text():
-        args += ["--set", "init.preshake_periods=1"]
+    for key, value in (PRESHAKE if has_preshake(scene) else {}).items():
+        args += ["--set", f"{key}={value}"]
     r = vibrobed(*args, cwd=tmp_path)
     assert r.code == EXIT_DONE, r
     assert '"status":"done"' in r.out, r
@@ -47,16 +54,19 @@ def toml_value(v):
 
 
 def shortened(campaign: Path, out_dir: Path) -> Path:
-    """The campaign with its scene path made absolute, SHORTER added to [set], the first
-    value of every axis, and at most 2 replicas."""
+    """The campaign with its scene path made absolute, SHORTER (and PRESHAKE where the scene
+    pre-shakes) in [set] or, for a key that is an axis, as its one value; the first value of every
+    other axis, and at most 2 replicas."""
     c = tomllib.loads(campaign.read_text())
     c["campaign"]["scene"] = str((campaign.parent / c["campaign"]["scene"]).resolve())
     if "replicas" in c["campaign"]:
         c["campaign"]["replicas"] = min(2, c["campaign"]["replicas"])
     if "adaptive" in c:
         c["adaptive"].update(min_replicas=2, max_replicas=2)
-    c.setdefault("set", {}).update(SHORTER)
-    c["axes"] = {k: v[:1] for k, v in c.get("axes", {}).items()}
+    shorter = SHORTER | (PRESHAKE if has_preshake(Path(c["campaign"]["scene"])) else {})
+    axes = c.get("axes", {})
+    c["axes"] = {k: [shorter[k]] if k in shorter else v[:1] for k, v in axes.items()}
+    c.setdefault("set", {}).update({k: v for k, v in shorter.items() if k not in axes})
     overrides = c.pop("override", [])
     lines = []
     for section in ("campaign", "set", "axes", "adaptive"):
@@ -66,7 +76,7 @@ def shortened(campaign: Path, out_dir: Path) -> Path:
                       for k, v in c[section].items()]
     for o in overrides:
         # Overrides may lengthen their cases again; keep them, but no longer than SHORTER.
-        o["set"] = {**o.get("set", {}), **{k: v for k, v in SHORTER.items() if k in o.get("set", {})}}
+        o["set"] = {**o.get("set", {}), **{k: v for k, v in shorter.items() if k in o.get("set", {})}}
         # An override of a value no longer on the axis is refused: keep only those still matching.
         if all(c["axes"].get(k, [v])[0] == v for k, v in o["where"].items()):
             lines += ["[[override]]", f"where = {toml_value(o['where'])}", f"set = {toml_value(o['set'])}"]
