@@ -29,10 +29,11 @@ import numpy as np
 from .. import archive as va
 from ..stats import mean_sem
 from . import preparation_long
-from .verdicts import QUICK_NUMBERS, SIGNIFICANCE, check_current, combine, fingerprint, letters, pm, pval
+from .verdicts import (QUICK_NUMBERS, SIGNIFICANCE, check_current, code_label, combine, fingerprint, letters, pm,
+                       pval, table)
 
 FACTOR_KEY = "init.settle_dt_factor"
-PRESHAKE_KEY = "init.preshake_periods"
+PRESHAKE_KEY = preparation_long.PRESHAKE_KEY
 DRIFT_FLAG = 2  # aggregates/flags bit 1 (docs/STATISTICS.md §2)
 NUMBERS = "preparation.json"
 PAGE = "PREPARATION.md"
@@ -127,9 +128,7 @@ def numbers(path: str) -> dict:
         runs = a.runs()
         provenance = a.provenance()
         campaign = a.campaign_name
-    commit = provenance.get("git_commit", "?")[:7] + (" with uncommitted changes" if provenance.get("git_dirty") == "1"
-                                                       else "")
-    return {"archive": os.path.basename(path), "commit": commit, "campaign": campaign,
+    return {"archive": os.path.basename(path), "commit": code_label(provenance), "campaign": campaign,
             "cases": sum(counts.values()), "done": counts.get("done", 0), "failed": counts.get("failed", 0),
             "campaign_wall_s": sum(r["end_time"] - r["start_time"] for r in runs
                                    if math.isfinite(r.get("end_time", math.nan))),
@@ -171,10 +170,6 @@ def _at(p: dict, *skip: str) -> str:
     return ", ".join(parts)
 
 
-def _table(header: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
-
-
 def _summary_row(label: str, c: dict, digits: int, percent: bool = False) -> list[str]:
     scale, unit = (100.0, " %") if percent else (1.0, "")
     lo, hi = c["shift"] - 2 * c["shift_se"], c["shift"] + 2 * c["shift_se"]
@@ -203,14 +198,12 @@ def _same_bed(pairs: list[dict]) -> tuple[list[str], bool, dict]:
             row.append(f"{pm(*p['base'][column], digits)} → {pm(*p['other'][column], digits)} (z {r['z']:+.1f})"
                        if math.isfinite(r["z"]) else "–")
         rows.append(row)
-    lines += _table(["point", "factor", "done (failed), 1", "done (failed), f"] +
+    lines += table(["point", "factor", "done (failed), 1", "done (failed), f"] +
                     [f"{label}: factor 1 → f" for label, _, _ in QUANTITIES], rows)
     relative_i = comparison(pairs, "I", relative=True)
     memory = comparison(pairs, "memory")
-    lines += ["", *_table(SUMMARY_HEADER, [_summary_row(label, comps[column], digits)
-                                           for label, column, digits in QUANTITIES] +
-                          [_summary_row("I, relative", relative_i, 1, percent=True),
-                           _summary_row("memory slope", memory, 2)]), ""]
+    lines += table(SUMMARY_HEADER, [_summary_row(label, comps[column], digits) for label, column, digits in QUANTITIES] +
+                   [_summary_row("I, relative", relative_i, 1, percent=True), _summary_row("memory slope", memory, 2)])
     same = all(c["same"] for c in comps.values()) and relative_i["same"] and memory["same"]
     return lines, same, {"I_relative": relative_i, "delta_z": comps["delta_z_mean"]}
 
@@ -229,11 +222,11 @@ def _same_checks(pairs: list[dict]) -> tuple[list[str], int]:
             cells.append(f"{pm(*g['memory'])} ({pval(g['memory_p'])})")
             cells.append((letters(g["flags"]) or "–") + f", {g['drifting_cases']}")
         rows.append(cells)
-    lines += _table(["point", "factor", "halves p Δz / I (1)", "memory slope (1)", "flags, drifting cases (1)",
-                     "halves p Δz / I (f)", "memory slope (f)", "flags, drifting cases (f)"], rows)
+    lines += table(["point", "factor", "halves p Δz / I (1)", "memory slope (1)", "flags, drifting cases (1)",
+                    "halves p Δz / I (f)", "memory slope (f)", "flags, drifting cases (f)"], rows)
     differ = sum(1 for p in pairs if p["base"]["flags"] != p["other"]["flags"])
     drift = [sum(p[side]["drifting_cases"] for p in pairs) for side in ("base", "other")]
-    lines += ["", f"Grid-point flags differ at {differ} of {len(pairs)} pairs; {drift[0]} cases drift at factor 1 "
+    lines += [f"Grid-point flags differ at {differ} of {len(pairs)} pairs; {drift[0]} cases drift at factor 1 "
                   f"and {drift[1]} at the larger step.", ""]
     return lines, differ
 
@@ -250,7 +243,7 @@ def _cost(pairs: list[dict]) -> list[str]:
                      f"{base['settle_steps']:,.0f} → {other['settle_steps']:,.0f}",
                      f"{all_base:,.0f} → {all_other:,.0f}", f"{all_other / all_base:.2f}",
                      f"{base['wall_s']:.1f} → {other['wall_s']:.1f}", f"{other['wall_s'] / base['wall_s']:.2f}"])
-    return lines + _table(["point", "factor", "preparation steps", "all steps", "ratio", "wall s", "ratio"], rows) + [""]
+    return lines + table(["point", "factor", "preparation steps", "all steps", "ratio", "wall s", "ratio"], rows)
 
 
 def _preshake(pairs: list[dict]) -> tuple[list[str], list[str]]:
@@ -272,8 +265,8 @@ def _preshake(pairs: list[dict]) -> tuple[list[str], list[str]]:
                      f"{pm(*other['delta_z_halves_diff'])} ({pval(other['delta_z_halves_p'])})",
                      f"{pm(*base['memory'])} → {pm(*other['memory'])}",
                      f"{letters(base['flags']) or '–'} → {letters(other['flags']) or '–'}"])
-    lines += _table(["point", "pre-shake", "Δz: none → pre-shake", "halves difference (p), none",
-                     "halves difference (p), pre-shake", "memory slope", "flags"], rows) + [""]
+    lines += table(["point", "pre-shake", "Δz: none → pre-shake", "halves difference (p), none",
+                    "halves difference (p), pre-shake", "memory slope", "flags"], rows)
     by_point: dict[str, list[float]] = {}
     for k, p in enumerate(pairs):
         by_point.setdefault(_at(p, PRESHAKE_KEY, FACTOR_KEY), []).append(comp["rows"][k]["z"])

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import archive as va
 from ..stats import mean_sem
-from .verdicts import combine, letters, pm, pval
+from .verdicts import code_label, combine, letters, pm, pval, table
 
 PRESHAKE_KEY = "init.preshake_periods"
 BLOCK = 100
@@ -58,9 +58,7 @@ def _blocks(path: str, block: int, need: str | None, shipped: tuple[int, int] = 
                                np.nanmean(series[cases, shipped[0]:shipped[1]], axis=1))[:2]),
                            "blocks": [list(per_case(b * block, (b + 1) * block)) for b in range(periods // block)]})
         provenance = a.provenance()
-    commit = provenance.get("git_commit", "?")[:7] + (" with uncommitted changes" if provenance.get("git_dirty") == "1"
-                                                       else "")
-    return {"archive": os.path.basename(path), "commit": commit, "periods": periods, "block": block,
+    return {"archive": os.path.basename(path), "commit": code_label(provenance), "periods": periods, "block": block,
             "shipped": list(shipped), "late": late}, points
 
 
@@ -75,8 +73,7 @@ def numbers(path: str, block: int = BLOCK, shipped: tuple[int, int] = SHIPPED, l
         twin = none.get(other_axes(p))
         if p["axes"][PRESHAKE_KEY] == 0 or twin is None:
             continue
-        pairs.append({"gamma": p["gamma"], "omega": p["omega"], "dc": p["dc"], "preshake": p["axes"][PRESHAKE_KEY],
-                      "shaken": p, "none": twin})
+        pairs.append({"preshake": p["axes"][PRESHAKE_KEY], "shaken": p, "none": twin})
     return dict(run, pairs=pairs)
 
 
@@ -97,10 +94,6 @@ def reading(p: dict) -> str:
     return "inconclusive"
 
 
-def _where(p: dict) -> str:
-    return f"Γ {p['gamma']:g}, ω {p['omega']:g}, D_c {p['dc']:g}"
-
-
 def section(data: dict, rel: str) -> list[str]:
     """docs/PREPARATION.md §5 from the numbers."""
     pairs, block = data["pairs"], data["block"]
@@ -118,19 +111,18 @@ def section(data: dict, rel: str) -> list[str]:
     rows = []
     for p in pairs:
         for name, side in (("none", "none"), (f"pre-shake {p['preshake']:g}", "shaken")):
-            rows.append([_where(p), name, pm(*p[side]["shipped"], 1)] + [pm(*v, 1) for v in p[side]["blocks"]])
-        rows.append([_where(p), "**gap**"] + [f"{gap(p, b)[0]:+.1f} ± {gap(p, b)[1]:.1f}"
+            rows.append([_point(p["shaken"]), name, pm(*p[side]["shipped"], 1)] + [pm(*v, 1) for v in p[side]["blocks"]])
+        rows.append([_point(p["shaken"]), "**gap**"] + [f"{gap(p, b)[0]:+.1f} ± {gap(p, b)[1]:.1f}"
                                               for b in ["shipped", *range(blocks)]])
-    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |"
-                                                                             for r in rows]
-    lines += ["", f"![Δz in blocks of {block} periods, both preparations]({rel}/{FIGURE})", ""]
+    lines += table(header, rows)
+    lines += [f"![Δz in blocks of {block} periods, both preparations]({rel}/{FIGURE})", ""]
     verdicts = []
     for p in pairs:
         word = reading(p)
         g1, s1 = gap(p, blocks - 1)
         flags = letters(p["shaken"]["flags"]) + "/" + letters(p["none"]["flags"])
         g0, s0 = gap(p, "shipped")
-        verdicts.append(f"at {_where(p)} the gap **{word}**: {g0:+.1f} ± {s0:.1f} over the shipped window, "
+        verdicts.append(f"at {_point(p['shaken'])} the gap **{word}**: {g0:+.1f} ± {s0:.1f} over the shipped window, "
                         f"{g1:+.1f} ± {s1:.1f} ({abs(g1) / s1:.1f} sem) in the last block (flags of the long window {lo}–"
                         f"{data['periods'] - 1}, pre-shake / none: {flags if flags != '/' else '–'})")
     if verdicts:
@@ -154,7 +146,7 @@ def figure(data: dict, fig_dir: Path) -> Path:
             x = (np.arange(len(v)) + 0.5) * block
             ax.errorbar(x, v[:, 0], yerr=np.nan_to_num(v[:, 1]), marker=marker, ms=3, capsize=2, label=label)
         ax.axvspan(*data["shipped"], color="0.9", zorder=0, label="shipped window")
-        ax.set_title(_where(p), fontsize=9)
+        ax.set_title(_point(p["shaken"]), fontsize=9)
         ax.set_xlabel("period")
     axes[0][0].set_ylabel(f"Δz, mean over {block}-period blocks")
     axes[0][0].legend(fontsize=7)
@@ -210,8 +202,7 @@ def row_section(data: dict) -> list[str]:
         if math.isfinite(z) and abs(z) >= 3:
             moved.append(f"{_point(p)} ({d:+.1f} ± {e:.1f})")
     header = ["point", f"Δz, {lo}–{hi - 1}", f"Δz, {n - late}–{n - 1}", "change", "z", f"flags ({lo}–{n - 1})"]
-    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |"
-                                                                             for r in rows] + [""]
+    lines += table(header, rows)
     if moved:
         lines += [f"Δz moves by 3 sem or more after the shipped window at {len(moved)} of {len(pts)} points: "
                   f"{'; '.join(moved)}. There the shipped window measures a transient, and its Δz is not the "
@@ -231,6 +222,5 @@ def row_section(data: dict) -> list[str]:
         down = sum(1 for c in changes if c["estimate"] < 0)
         pooled.append([kind, str(len(changes)), f"{down} / {len(changes) - down}", pm(mean, se), pval(pv)])
     header = ["points", "n", "moving down / up", "pooled change (inverse-variance)", "p"]
-    lines += ["Pooled over the points of one kind:", "", "| " + " | ".join(header) + " |",
-              "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in pooled] + [""]
+    lines += ["Pooled over the points of one kind:", ""] + table(header, pooled)
     return lines

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .. import archive as va
 from . import robustness_figures as figs
-from .verdicts import FLOOR_SYSTEMATIC, QUICK_NUMBERS, check_current, fingerprint
+from .verdicts import FLOOR_SYSTEMATIC, QUICK_NUMBERS, check_current, fingerprint, table
 from .robustness_data import (CC_REST, CV_REST, PAPER_PERIODS, Group, best_throughput, load, paper_case_steps,
                               paper_grid_cost, points, scales, to_json, from_json, trends, verdict)
 
@@ -41,12 +41,6 @@ def fmt(mean: float, sem: float, digits: int = 3) -> str:
 
 def num(v: float, digits: int = 3) -> str:
     return va.format_number(v, digits) if math.isfinite(v) else "–"
-
-
-def table(header: list[str], rows: list[list]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return lines + [""]
 
 
 def point_label(g: Group) -> str:

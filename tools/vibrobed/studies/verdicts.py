@@ -113,6 +113,19 @@ def pval(p) -> str:
     return "–" if p is None or not math.isfinite(p) else (f"{p:.2g}" if p >= 1e-4 else "<1e-4")
 
 
+def table(header: list[str], rows: list[list]) -> list[str]:
+    """A markdown table and the blank line after it."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines + [""]
+
+
+def code_label(provenance: dict) -> str:
+    """The short commit an archive was made with, and whether its tree had uncommitted changes."""
+    dirty = " with uncommitted changes" if provenance.get("git_dirty") == "1" else ""
+    return provenance.get("git_commit", "?")[:7] + dirty
+
+
 def letters(flags) -> str:
     """The one-letter codes of a grid point's flags (vibrobed.schema.AGGREGATE_FLAGS), e.g. "DT"."""
     return "".join(letter for bit, _, letter, _ in AGGREGATE_FLAGS if (flags or 0) & bit)
