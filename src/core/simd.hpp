@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #if defined(__SSE2__) || defined(__AVX__) || defined(__AVX512F__)
 #include <immintrin.h>
@@ -112,6 +113,67 @@ inline V Gather(const double* p, const I* index) {
   V v;
   for (int k = 0; k < kWidth<V>; ++k) v[k] = p[index[k]];
   return v;
+}
+
+// Bit k set where lane k of a comparison's mask is.
+template <class M>
+inline unsigned MaskBits(M m) {
+  constexpr int kLanes = static_cast<int>(sizeof(M) / sizeof(long long));
+#if defined(__AVX__)
+  if constexpr (kLanes == 4) return static_cast<unsigned>(_mm256_movemask_pd(reinterpret_cast<__m256d>(m)));
+#endif
+#if defined(__SSE2__)
+  if constexpr (kLanes == 2) return static_cast<unsigned>(_mm_movemask_pd(reinterpret_cast<__m128d>(m)));
+#endif
+  unsigned bits = 0;
+  for (int k = 0; k < kLanes; ++k) bits |= static_cast<unsigned>(m[k] != 0) << k;
+  return bits;
+}
+
+namespace {
+// For each 4-bit mask, the positions of its set bits, lowest first (padded
+// with 0), and how many there are: the shuffle that packs a 4-lane selection
+// to the front.
+struct SelectionTable {
+  alignas(16) std::int32_t lanes[16][4];
+  std::int32_t count[16];
+};
+constexpr SelectionTable MakeSelectionTable() {
+  SelectionTable t{};
+  for (int bits = 0; bits < 16; ++bits) {
+    for (int k = 0; k < 4; ++k) {
+      if ((bits >> k) & 1) t.lanes[bits][t.count[bits]++] = k;
+    }
+  }
+  return t;
+}
+constexpr SelectionTable kSelection4 = MakeSelectionTable();
+}  // namespace
+
+// Writes first + k for every set bit k of `bits` (k < W), lowest k first, at
+// out[n], out[n + 1], ...; returns n plus the number of set bits. It may
+// write all of out[n] ... out[n + W - 1] (the entries past the selection are
+// scratch), so out must hold n + W.
+template <int W>
+inline std::size_t AppendSelected(std::int32_t* out, std::size_t n, std::int32_t first, unsigned bits) {
+  if constexpr (W == 4) {
+#if defined(__SSE2__)
+    const __m128i lanes = _mm_load_si128(reinterpret_cast<const __m128i*>(kSelection4.lanes[bits]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + n), _mm_add_epi32(lanes, _mm_set1_epi32(first)));
+#else
+    for (int k = 0; k < 4; ++k) out[n + static_cast<std::size_t>(k)] = first + kSelection4.lanes[bits][k];
+#endif
+    return n + static_cast<std::size_t>(kSelection4.count[bits]);
+  } else if constexpr (W == 8) {
+    n = AppendSelected<4>(out, n, first, bits & 15U);
+    return AppendSelected<4>(out, n, first + 4, bits >> 4);
+  } else {
+    for (int k = 0; k < W; ++k) {
+      out[n] = first + k;
+      n += (bits >> k) & 1U;
+    }
+    return n;
+  }
 }
 
 // Unaligned two-lane load and store.

@@ -9,6 +9,7 @@ add_executable(core_tests
   golden_hash_test.cpp
   integrator_test.cpp
   lane_paths_test.cpp
+  lane_selection_test.cpp
   measure_test.cpp
   neighbour_disc_test.cpp
   neighbour_test.cpp
@@ -21,8 +22,13 @@ add_executable(core_tests
   stiffness_scale_test.cpp
   tube_walls_test.cpp)
 target_link_libraries(core_tests PRIVATE vibrobed::core vibrobed::testing GTest::gtest_main Eigen3::Eigen)
-target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# src/core for the private lane helpers (simd.hpp) that lane_selection_test checks.
+target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
 target_compile_options(core_tests PRIVATE ${VIBROBED_WARNINGS})
+# That test builds the 4- and 8-lane types in a portable object, where GCC
+# emulates them and notes that passing them by value has another ABI than in
+# an AVX object: true, and irrelevant inside one object.
+set_source_files_properties(lane_selection_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
 # Long physics checks carry the "long" label; run them with ctest -L long.
 gtest_discover_tests(core_tests
   TEST_FILTER "-*Long*:GoldenStateHash.*"

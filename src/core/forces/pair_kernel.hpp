@@ -1,6 +1,6 @@
 // Grain-grain contacts of one pair class (one rest length), W contacts at a
-// time. First the listed pairs in contact are picked out without a branch,
-// then their forces are evaluated W at a time (one per lane) and added in
+// time. First the listed pairs in contact are picked out W at a time without
+// a branch, then their forces are evaluated W at a time (one per lane) and added in
 // contact order, one contact after the other: the forces and sums are the
 // same bits for every W. Compiled once per lane width (kernels_lanes*.cpp).
 #pragma once
@@ -34,11 +34,23 @@ void PairKernel(ParticleArrays& p, const PairBatch& batch, const SpringDashpot& 
   std::int32_t* __restrict contact = batch.contact;
   const double rest2 = rest * rest;
   std::size_t count = 0;
-  for (std::size_t q = 0; q < m; ++q) {
-    const std::size_t a = static_cast<std::size_t>(pa[q]), b = static_cast<std::size_t>(pb[q]);
+  std::size_t t = 0;  // pairs tested so far
+  // W listed pairs at a time, packed to the front by their mask: the test is
+  // the scalar one in every lane, so the contacts found and their order are
+  // the same for every W. (Scalar loads: the AVX2 gather instruction made the
+  // pair phase 1.4x slower on the Zen 5 of docs/PERFORMANCE.md.)
+  for (; t + W <= m; t += W) {
+    const V dx = Gather<V>(x, pb + t) - Gather<V>(x, pa + t);
+    const V dz = Gather<V>(z, pb + t) - Gather<V>(z, pa + t);
+    const V d2 = dx * dx + dz * dz;
+    count = AppendSelected<W>(contact, count, static_cast<std::int32_t>(t),
+                              MaskBits((d2 < rest2) & (d2 >= kMinDistance2)));
+  }
+  for (; t < m; ++t) {
+    const std::size_t a = static_cast<std::size_t>(pa[t]), b = static_cast<std::size_t>(pb[t]);
     const double dx = x[b] - x[a], dz = z[b] - z[a];
     const double d2 = dx * dx + dz * dz;
-    contact[count] = static_cast<std::int32_t>(q);
+    contact[count] = static_cast<std::int32_t>(t);
     count += (d2 < rest2) & (d2 >= kMinDistance2);
   }
   double max_overlap = 0.0, elastic = 0.0, lost = 0.0;
