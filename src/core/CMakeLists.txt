@@ -22,6 +22,7 @@ add_library(vibrobed_core STATIC
   measure/bed_geometry.cpp
   measure/bed_measurer.cpp
   measure/bed_scalars.cpp
+  measure/cell_edges.cpp
   measure/flow_tracker.cpp
   measure/noise_floor.cpp
   measure/stationarity.cpp

@@ -1,6 +1,7 @@
 add_executable(core_tests
   bed_measures_test.cpp
   bed_test.cpp
+  cell_edges_test.cpp
   blowup_guard_test.cpp
   contact_test.cpp
   determinism_test.cpp
@@ -22,7 +23,8 @@ add_executable(core_tests
   stiffness_scale_test.cpp
   tube_walls_test.cpp)
 target_link_libraries(core_tests PRIVATE vibrobed::core vibrobed::testing GTest::gtest_main Eigen3::Eigen)
-# src/core for the private lane helpers (simd.hpp) that lane_selection_test checks.
+# src/core for the private helpers that lane_selection_test (simd.hpp) and
+# cell_edges_test (measure/cell_edges.hpp) check.
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
 target_compile_options(core_tests PRIVATE ${VIBROBED_WARNINGS})
 # That test builds the 4- and 8-lane types in a portable object, where GCC

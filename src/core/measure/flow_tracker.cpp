@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "cell_edges.hpp"
 #include "vibrobed/core/world.hpp"
 
 namespace vibrobed {
@@ -35,6 +36,8 @@ FlowTracker::FlowTracker(const SceneDef& scene) {
   }
   disp_x_.assign(CellIndex(nz_, nx_, 0), 0.0);
   disp_z_ = disp_x_;
+  edge_x_ = CellEdges(cell_, nx_);
+  edge_z_ = CellEdges(cell_, nz_);
 }
 
 // Cells outside the grid are clamped to its edge: crossings beyond the vessel are not counted.
@@ -81,12 +84,21 @@ void FlowTracker::Cross(int g, int i, int j) {
   cell_j_[g] = j;
 }
 
-void FlowTracker::Track(const std::vector<double>& x, const std::vector<double>& z) {
-  for (std::size_t g = 0; g < x.size(); ++g) {
-    int i, j;
-    CellOf(x[g], z[g], i, j);
-    if (i != cell_i_[g] || j != cell_j_[g]) Cross(static_cast<int>(g), i, j);
+// Most grains stay in their cell from one step to the next: the edges tell
+// without the two divisions of CellOf, and give exactly its answer.
+void FlowTracker::TrackGrain(std::size_t g, double x, double z) {
+  const std::size_t ci = static_cast<std::size_t>(cell_i_[g]), cj = static_cast<std::size_t>(cell_j_[g]);
+  if (!edge_x_.empty() && !edge_z_.empty() && x >= edge_x_[ci] && x < edge_x_[ci + 1] && z >= edge_z_[cj] &&
+      z < edge_z_[cj + 1]) {
+    return;
   }
+  int i, j;
+  CellOf(x, z, i, j);
+  if (i != cell_i_[g] || j != cell_j_[g]) Cross(static_cast<int>(g), i, j);
+}
+
+void FlowTracker::Track(const std::vector<double>& x, const std::vector<double>& z) {
+  for (std::size_t g = 0; g < x.size(); ++g) TrackGrain(g, x[g], z[g]);
 }
 
 void FlowTracker::Strobe(const std::vector<double>& x, const std::vector<double>& z) {
@@ -153,9 +165,12 @@ void FlowTracker::Begin(const World& world) {
   Begin(scratch_x_, scratch_z_);
 }
 
+// The centres read in place, with the same vessel-frame z as VesselFrameCentres.
 void FlowTracker::Track(const World& world) {
-  VesselFrameCentres(world, scratch_x_, scratch_z_);
-  Track(scratch_x_, scratch_z_);
+  const ParticleArrays& p = world.particles();
+  const double zv = world.vessel_z();
+  const std::size_t stride = static_cast<std::size_t>(world.per_grain());
+  for (std::size_t g = 0, i = 0; i < p.size(); ++g, i += stride) TrackGrain(g, p.x[i], p.z[i] - zv);
 }
 
 void FlowTracker::Strobe(const World& world) {

@@ -57,11 +57,17 @@ class FlowTracker {
 
  private:
   void CellOf(double x, double z, int& i, int& j) const;
+  // One grain's step: nothing unless it left its cell (the edges decide), else Cross.
+  void TrackGrain(std::size_t g, double x, double z);
   void Cross(int g, int i, int j);
   static void VesselFrameCentres(const World& world, std::vector<double>& x, std::vector<double>& z);
 
   double cell_;
   int nx_, nz_;
+  // Cell c of a row (column) holds exactly the x (z) in [edge[c], edge[c + 1])
+  // that CellOf puts there, as far as the edges reach (cell_edges.hpp): a grain
+  // inside its cell's edges is in that cell without a division.
+  std::vector<double> edge_x_, edge_z_;
   std::vector<int> cell_i_, cell_j_;
   std::vector<long> vertical_, horizontal_;
   std::vector<long> period_vertical_, period_horizontal_;
