@@ -9,9 +9,13 @@ ratio of each median to the first variant's. CPU time, because the machine is
 shared (docs/PERFORMANCE.md). The default variants are the issue's case (40
 periods at ω 3 after the paper's settling, no pre-shake) and the shipped scene
 (140 periods after the 20-period pre-shake), each with the settling stages at
-the run's dt and at 5 × it (init.settle_dt_factor, docs/PREPARATION.md):
+the run's dt and at 5 × it (init.settle_dt_factor, docs/PREPARATION.md).
+With --before OLD, every variant also runs with the binary OLD, in the same
+rotation, and each line gives OLD's median and the ratio new / old (a change
+that must keep the bits also shows the same state hash on both):
 
   tests/bench/whole_case.py build/src/app/vibrobed --reps 3
+  tests/bench/whole_case.py build/src/app/vibrobed --before /tmp/old/vibrobed --reps 5
 """
 
 import argparse
@@ -58,31 +62,42 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=1, help="case seed (default 1)")
     p.add_argument("--core", type=int, default=1, help="core to pin to (default 1)")
     p.add_argument("--only", action="append", help="variant names to run (default: all)")
+    p.add_argument("--before", help="a second vibrobed binary to run beside the first, variant by variant")
     args = p.parse_args(argv)
     names = args.only or list(VARIANTS)
-    cpu = {n: [] for n in names}
-    wall = {n: [] for n in names}
+    binaries = {"new": args.vibrobed}
+    if args.before:
+        binaries["old"] = args.before
+    runs = [(n, b) for n in names for b in binaries]
+    cpu = {run: [] for run in runs}
+    wall = {run: [] for run in runs}
     steps = {}
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     for r in range(args.reps):
-        for k in range(len(names)):
-            name = names[(k + r) % len(names)]
+        for k in range(len(runs)):
+            name, which = runs[(k + r) % len(runs)]
             before = os.times()
-            res = run_once(args.vibrobed, VARIANTS[name], args.seed, args.core)
+            res = run_once(binaries[which], VARIANTS[name], args.seed, args.core)
             after = os.times()
-            cpu[name].append((after.children_user - before.children_user) +
-                             (after.children_system - before.children_system))
-            wall[name].append(res["wall"])
+            cpu[name, which].append((after.children_user - before.children_user) +
+                                    (after.children_system - before.children_system))
+            wall[name, which].append(res["wall"])
             j = res["json"]
-            steps[name] = (j["settle_steps"], j["steps"], j["state_hash"])
+            steps[name, which] = (j["settle_steps"], j["steps"], j["state_hash"])
     print(f"load average after: {os.getloadavg()[0]:.2f}")
-    ref = statistics.median(cpu[names[0]])
+    ref = statistics.median(cpu[names[0], "new"])
+    old_head = f" {'old CPU s':>9} {'new / old':>9}  old hash" if args.before else ""
     print(f"{'variant':32} {'settle steps':>12} {'run steps':>10} {'CPU s (median)':>15} {'range':>13} "
-          f"{'wall s':>7} {'CPU / first':>11}  state hash")
+          f"{'wall s':>7} {'CPU / first':>11}  state hash{old_head}")
     for n in names:
-        c = statistics.median(cpu[n])
-        print(f"{n:32} {steps[n][0]:>12,} {steps[n][1]:>10,} {c:>15.2f} {min(cpu[n]):>6.2f}-{max(cpu[n]):<6.2f} "
-              f"{statistics.median(wall[n]):>7.2f} {c / ref:>11.2f}  {steps[n][2]}")
+        c = statistics.median(cpu[n, "new"])
+        line = (f"{n:32} {steps[n, 'new'][0]:>12,} {steps[n, 'new'][1]:>10,} {c:>15.2f} "
+                f"{min(cpu[n, 'new']):>6.2f}-{max(cpu[n, 'new']):<6.2f} "
+                f"{statistics.median(wall[n, 'new']):>7.2f} {c / ref:>11.2f}  {steps[n, 'new'][2]}")
+        if args.before:
+            o = statistics.median(cpu[n, "old"])
+            line += f" {o:>9.2f} {c / o:>9.3f}  {steps[n, 'old'][2]}"
+        print(line)
     return 0
 
 
