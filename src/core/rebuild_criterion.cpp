@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "integrate.hpp"
+#include "forces/lane_kernels.hpp"
 #include "simd.hpp"
 
 namespace vibrobed {
@@ -72,33 +72,6 @@ DisplacementMaxima Scan(std::size_t n, const double* __restrict x, const double*
   return d;
 }
 
-template <bool kLab>
-DisplacementMaxima FusedKickDriftScan(std::size_t n, double dt, double h, double* __restrict x, double* __restrict z,
-                                      double* __restrict vx, double* __restrict vz, double* __restrict vsx,
-                                      double* __restrict vsz, const double* __restrict fx,
-                                      const double* __restrict fz, const DisplacementReference& ref) {
-  DisplacementScan<kLab> scan(ref);
-  std::size_t i = 0;
-  for (; i + 2 <= n; i += 2) {
-    const V2 ax = h * Load(fx + i), az = h * Load(fz + i);
-    const V2 ux = Load(vx + i) + ax, uz = Load(vz + i) + az;
-    Store(vx + i, ux);
-    Store(vz + i, uz);
-    const V2 px = Load(x + i) + dt * ux, pz = Load(z + i) + dt * uz;
-    Store(x + i, px);
-    Store(z + i, pz);
-    Store(vsx + i, ux + ax);
-    Store(vsz + i, uz + az);
-    scan.AddPair(i, px, pz);
-  }
-  DisplacementMaxima d = scan.Pairs();
-  if (i < n) {
-    KickDriftAt(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
-    scan.AddOne(d, i, x[i], z[i]);
-  }
-  return d;
-}
-
 }  // namespace
 
 DisplacementMaxima ScanDisplacements(std::size_t n, const double* x, const double* z,
@@ -109,8 +82,7 @@ DisplacementMaxima ScanDisplacements(std::size_t n, const double* x, const doubl
 DisplacementMaxima KickDriftCheck(std::size_t n, double dt, double h, double* x, double* z, double* vx, double* vz,
                                   double* vsx, double* vsz, const double* fx, const double* fz,
                                   const DisplacementReference& ref) {
-  return ref.lab ? FusedKickDriftScan<true>(n, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref)
-                              : FusedKickDriftScan<false>(n, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref);
+  return ActiveLaneKernels().kick_drift_scan[ref.lab ? 1 : 0](n, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref);
 }
 
 int RebuildCriterion(const DisplacementMaxima& d, double skin, bool vessel_walls, bool lab_walls) {

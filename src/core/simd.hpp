@@ -176,6 +176,18 @@ inline std::size_t AppendSelected(std::int32_t* out, std::size_t n, std::int32_t
   }
 }
 
+// Unaligned load and store of a whole lane vector.
+template <class V>
+inline V LoadLanes(const double* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V>
+inline void StoreLanes(double* p, V v) {
+  __builtin_memcpy(p, &v, sizeof v);
+}
+
 // Unaligned two-lane load and store.
 inline V2 Load(const double* p) {
   V2 v;

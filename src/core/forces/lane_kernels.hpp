@@ -1,9 +1,11 @@
-// The force kernels of one lane width as a table of entry points: each table
-// is built in its own translation unit, compiled for its instruction set
+// The kernels of one lane width as a table of entry points: each table is
+// built in its own translation unit, compiled for its instruction set
 // (kernels_lanes2.cpp, kernels_lanes4.cpp with -mavx2, kernels_lanes8.cpp
-// with -mavx512f), and pairs.cpp and bonds.cpp call the active one.
+// with -mavx512f), and pairs.cpp, bonds.cpp and rebuild_criterion.cpp (the
+// fused kick-drift and displacement scan) call the active one.
 #pragma once
 
+#include "../rebuild_criterion.hpp"
 #include "forces.hpp"
 
 namespace vibrobed {
@@ -11,9 +13,13 @@ namespace vibrobed {
 struct LaneKernels {
   using Pair = void (*)(ParticleArrays&, const PairBatch&, const SpringDashpot&, ForceSums&, double&);
   using Bond = void (*)(ParticleArrays&, int, double, const SpringDashpot&, ForceSums&, double&);
+  using KickDriftScan = DisplacementMaxima (*)(std::size_t, double, double, double*, double*, double*, double*,
+                                               double*, double*, const double*, const double*,
+                                               const DisplacementReference&);
   int width;
-  Pair pair[2][2];  // [kEnergy][kMonitor]
-  Bond bond[2];     // [kEnergy]
+  Pair pair[2][2];                   // [kEnergy][kMonitor]
+  Bond bond[2];                      // [kEnergy]
+  KickDriftScan kick_drift_scan[2];  // [a lab-fixed walls' list is in use]
 };
 
 // Fills a table from the kernel templates; only the lane TUs expand it.
@@ -21,7 +27,8 @@ struct LaneKernels {
   LaneKernels {                                                                                   \
     W, {{&PairKernel<W, false, false>, &PairKernel<W, false, true>},                              \
         {&PairKernel<W, true, false>, &PairKernel<W, true, true>}},                               \
-        {&BondKernel<W, false>, &BondKernel<W, true>}                                             \
+        {&BondKernel<W, false>, &BondKernel<W, true>},                                            \
+        {&KickDriftScanKernel<W, false>, &KickDriftScanKernel<W, true>}                           \
   }
 
 // Defined in kernels_lanes<W>.cpp; the wider ones exist only where the build
