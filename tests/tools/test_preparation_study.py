@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 from conftest import SHORT, campaign_text, sweep
 from vibrobed import archive as va
+from vibrobed import stats
 from vibrobed.studies import preparation as prep
 from vibrobed.studies import preparation_long as plong
+from vibrobed.studies import verdicts
 
 CAMPAIGN = campaign_text("preptest", 3, 777, '"drive.gamma" = [5.0]\n"init.settle_dt_factor" = [1.0, 5.0]\n')
 
@@ -75,6 +77,36 @@ def test_gap_readings():
     assert plong.reading(pair(5.0, 4.0)) == "stays"
     assert plong.reading(pair(1.0, 1.0)) == "inconclusive"  # never apart beyond 3 sem
     assert plong.reading(pair(5.0, 2.5)) == "inconclusive"
+
+
+def test_equal_weight_pool_is_not_taken_over_by_one_small_sem():
+    # Eight points move up by 0.2 with sems of 0.2; one moves down by 0.2 with a sem of 0.02 (a
+    # sem that 6 replicas can give by chance). Inverse-variance weights make the pool that one point.
+    changes = [{"estimate": 0.2, "se": 0.2, "n": 6}] * 8 + [{"estimate": -0.2, "se": 0.02, "n": 6}]
+    iv_mean, _, _ = verdicts.combine(changes)
+    assert iv_mean < 0
+    mean, se, p, dof = verdicts.combine_equal(changes)
+    assert mean == pytest.approx((8 * 0.2 - 0.2) / 9)
+    assert se == pytest.approx(math.sqrt(8 * 0.2 ** 2 + 0.02 ** 2) / 9)
+    # Welch-Satterthwaite: (sum se^2)^2 / sum se^4 / (n - 1)
+    assert dof == pytest.approx((8 * 0.04 + 0.0004) ** 2 / ((8 * 0.2 ** 4 + 0.02 ** 4) / 5))
+    assert p == pytest.approx(stats.student_two_sided_p(mean / se, dof))
+    # Equal sems and n: the dof is the replicas' k (n - 1), the se that of a mean of k means.
+    mean, se, p, dof = verdicts.combine_equal([{"estimate": 1.0, "se": 0.5, "n": 6}] * 4)
+    assert (mean, se, dof) == pytest.approx((1.0, 0.25, 20.0))
+    assert all(math.isnan(v) for v in verdicts.combine_equal([{"estimate": 1.0, "se": 0.5, "n": 1}]))  # one replica
+
+
+def test_window_rows_flag_moves_by_their_student_p(long_archive):
+    row = plong.row_numbers([str(long_archive)], **SMALL)
+    text = "\n".join(plong.row_section(row))
+    moved = [p for p in row["points"] if verdicts.z_p(*p["late_minus_shipped"], p["n"] - 1) < plong.MOVED_P]
+    assert f"with {len(row['points'])} points" in text and "expected by chance alone" in text
+    if moved:
+        assert f"at {len(moved)} of {len(row['points'])} points" in text
+    else:
+        assert f"At none of the {len(row['points'])} points" in text
+    assert "pooled change (equal weights)" in text
 
 
 def test_page_from_a_real_sweep_carries_the_archives_numbers(prep_archive, tmp_path):

@@ -20,13 +20,14 @@ import numpy as np
 
 from .. import archive as va
 from ..stats import mean_sem
-from .verdicts import code_label, combine, letters, pm, pval, table
+from .verdicts import code_label, combine_equal, letters, pm, pval, table, z_p
 
 PRESHAKE_KEY = "init.preshake_periods"
 BLOCK = 100
 SHIPPED = (60, 140)  # the shipped scene's window, periods 60-139
 LATE = 300  # the last LATE periods of a long run: the late state
 FIGURE = "preparation_long.png"
+MOVED_P = 0.01  # a point's late-minus-shipped change counts as a move below this p
 
 
 def _blocks(path: str, block: int, need: str | None, shipped: tuple[int, int] = SHIPPED,
@@ -196,31 +197,38 @@ def row_section(data: dict) -> list[str]:
     moved = []
     for p in pts:
         d, e = p["late_minus_shipped"]
-        z = d / e if e and math.isfinite(e) and e > 0 else math.nan
-        rows.append([_point(p), pm(*p["shipped"]), pm(*p["late"]), f"{d:+.2f} ± {e:.2f}", f"{z:+.1f}",
+        pv = z_p(d, e, p["n"] - 1)  # the paired changes of n replicas: Student, n - 1 dof
+        rows.append([_point(p), pm(*p["shipped"]), pm(*p["late"]), f"{d:+.2f} ± {e:.2f}", pval(pv),
                      letters(p["flags"]) or "–"])
-        if math.isfinite(z) and abs(z) >= 3:
+        if math.isfinite(pv) and pv < MOVED_P:
             moved.append(f"{_point(p)} ({d:+.1f} ± {e:.1f})")
-    header = ["point", f"Δz, {lo}–{hi - 1}", f"Δz, {n - late}–{n - 1}", "change", "z", f"flags ({lo}–{n - 1})"]
+    header = ["point", f"Δz, {lo}–{hi - 1}", f"Δz, {n - late}–{n - 1}", "change", "p", f"flags ({lo}–{n - 1})"]
     lines += table(header, rows)
+    chance = f"with {len(pts)} points, {MOVED_P * len(pts):.2g} such are expected by chance alone"
     if moved:
-        lines += [f"Δz moves by 3 sem or more after the shipped window at {len(moved)} of {len(pts)} points: "
-                  f"{'; '.join(moved)}. There the shipped window measures a transient, and its Δz is not the "
-                  "late state's.", ""]
+        lines += [f"Δz moves after the shipped window at p < {MOVED_P:g} (Student, n − 1 dof) at {len(moved)} "
+                  f"of {len(pts)} points ({chance}): {'; '.join(moved)}. There the shipped window measures a "
+                  "transient, and its Δz is not the late state's; the size of the change says whether it "
+                  "matters.", ""]
     else:
-        lines += [f"At none of the {len(pts)} points does Δz move by 3 sem or more after the shipped window.", ""]
+        lines += [f"At none of the {len(pts)} points does Δz move after the shipped window at p < {MOVED_P:g} "
+                  f"({chance}).", ""]
     # Pooled by kind of point: a common drift that no single point resolves.
     groups = {}
     for p in pts:
         kind = f"ω {p['omega']:g}, " + ("no tube" if p["axes"].get("tube.columns") is False else
                                          f"tube, D_c {p['dc']:g}" if math.isfinite(p["dc"]) else "no tube")
         d, e = p["late_minus_shipped"]
-        groups.setdefault(kind, []).append({"estimate": d, "se": e})
+        groups.setdefault(kind, []).append({"estimate": d, "se": e, "n": p["n"]})
     pooled = []
     for kind, changes in sorted(groups.items()):
-        mean, se, pv = combine(changes)
+        mean, se, pv, dof = combine_equal(changes)
         down = sum(1 for c in changes if c["estimate"] < 0)
-        pooled.append([kind, str(len(changes)), f"{down} / {len(changes) - down}", pm(mean, se), pval(pv)])
-    header = ["points", "n", "moving down / up", "pooled change (inverse-variance)", "p"]
-    lines += ["Pooled over the points of one kind:", ""] + table(header, pooled)
+        pooled.append([kind, str(len(changes)), f"{down} / {len(changes) - down}", pm(mean, se),
+                       f"{dof:.0f}" if math.isfinite(dof) else "–", pval(pv)])
+    header = ["points", "n", "moving down / up", "pooled change (equal weights)", "dof", "p"]
+    lines += ["Pooled over the points of one kind: the points' changes averaged with equal weights, "
+              "the se from their sems (Student, Welch-Satterthwaite dof). Each sem comes from only "
+              f"{pts[0]['n'] if pts else 0} replicas, so an inverse-variance pool would give most of the weight "
+              "to whichever sem came out small by chance.", ""] + table(header, pooled)
     return lines

@@ -62,6 +62,24 @@ def combine(estimates: list[dict]) -> tuple[float, float, float]:
     return mean, se, z_p(mean, se)
 
 
+def combine_equal(estimates: list[dict]) -> tuple[float, float, float, float]:
+    """Equal-weight mean of {"estimate", "se", "n"} entries (each a mean over n replicas, se its
+    sem): (mean, se, p, dof), se = sqrt(sum se_i^2) / k, p two-sided Student with the
+    Welch-Satterthwaite dof of that sum. For entries whose se come from few replicas each: an
+    inverse-variance combination (combine) then gives most of the weight to whichever se came
+    out small by chance, and can report that one entry as the pooled result."""
+    usable = [(e["estimate"], e["se"], e["n"]) for e in estimates
+              if math.isfinite(e["estimate"]) and math.isfinite(e["se"]) and e["se"] > 0 and e["n"] >= 2]
+    if not usable:
+        return math.nan, math.nan, math.nan, math.nan
+    k = len(usable)
+    mean = sum(v for v, _, _ in usable) / k
+    var_sum = sum(se ** 2 for _, se, _ in usable)
+    dof = var_sum ** 2 / sum(se ** 4 / (n - 1) for _, se, n in usable)
+    se = math.sqrt(var_sum) / k
+    return mean, se, z_p(mean, se, dof), dof
+
+
 def verdict(estimates: list[dict], sign: int) -> dict:
     """The verdict on a claim that each entry's estimate has `sign`, from the entries
     ({"estimate", "se", "p"}) and their combination."""
