@@ -1,6 +1,8 @@
 // The Verlet kick-drift fused with the step's displacement scan
-// (rebuild_criterion.hpp), W particles at a time. Compiled once per lane
-// width (forces/kernels_lanes*.cpp) and called through the active lane path.
+// (rebuild_criterion.hpp), W particles at a time, and the scan alone.
+// Compiled once per lane width (forces/kernels_lanes*.cpp) and called through
+// the active lane path; rebuild_criterion.cpp's ScanDisplacements (the Gear
+// integrator's check) uses the two-lane scan.
 //
 // Why the bits do not depend on W: the kick-drift is the scalar arithmetic of
 // KickDriftAt in every lane; the displacement sums keep the two-lane scan's
@@ -43,47 +45,117 @@ struct LaneTop2 {
   }
 };
 
-// One particle's kick-drift (KickDriftAt) and its displacements: into the
-// scalar maxima of d, and its dx, dz returned for the pair sums.
-template <bool kLab>
+// The displacement scan of the new positions: relative to the common shift
+// (mobile pairs), to the vessel's displacement (its walls) and, with kLab,
+// since the lab-fixed walls' build. Fed W particles at a time (AddLanes),
+// then Finish() reduces the lanes, then the rest one at a time (AddOne)
+// with their sums added in pairs (AddPairSums) and a last odd one alone.
+template <int W, bool kLab>
+class LaneDisplacementScan {
+ public:
+  using V = Lanes<W>;
+  explicit LaneDisplacementScan(const DisplacementReference& r)
+      : xb_(r.x_build), zb_(r.z_build), xl_(r.x_lab), zl_(r.z_lab), cx_(r.shift_x), cz_(r.shift_z),
+        dv_(r.vessel_dz) {}
+
+  void AddLanes(std::size_t i, V px, V pz) {
+    const V dx = px - LoadLanes<V>(xb_ + i), dz = pz - LoadLanes<V>(zb_ + i);
+    const V mx = dx - cx_, mz = dz - cz_, wz = dz - dv_;
+    mob_.Add(mx * mx + mz * mz);
+    ves_ = Max(ves_, dx * dx + wz * wz);
+    for (int k = 0; k < W; k += 2) {
+      sx_ += V2{dx[k], dx[k + 1]};
+      sz_ += V2{dz[k], dz[k + 1]};
+    }
+    if constexpr (kLab) {
+      const V lx = px - LoadLanes<V>(xl_ + i), lz = pz - LoadLanes<V>(zl_ + i);
+      lab_ = Max(lab_, lx * lx + lz * lz);
+    }
+  }
+  DisplacementMaxima Finish() const {
+    DisplacementMaxima d;
+    mob_.Finish(d.mobile2, d.mobile2_second);
+    d.vessel2 = MaxLane(ves_);
+    d.lab2 = MaxLane(lab_);
+    return d;
+  }
+  // One particle into the maxima of d; its displacement in dx, dz.
+  void AddOne(DisplacementMaxima& d, std::size_t i, double x, double z, double& dx, double& dz) const {
+    dx = x - xb_[i];
+    dz = z - zb_[i];
+    const double mx = dx - cx_, mz = dz - cz_, wz = dz - dv_;
+    AddTop2(d.mobile2, d.mobile2_second, mx * mx + mz * mz);
+    d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
+    if constexpr (kLab) {
+      const double lx = x - xl_[i], lz = z - zl_[i];
+      d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
+    }
+  }
+  void AddPairSums(double dx0, double dz0, double dx1, double dz1) {
+    sx_ += V2{dx0, dx1};
+    sz_ += V2{dz0, dz1};
+  }
+  // The sums so far (even + odd accumulator) into d.
+  void Sums(DisplacementMaxima& d) const {
+    d.sum_x = sx_[0] + sx_[1];
+    d.sum_z = sz_[0] + sz_[1];
+  }
+
+ private:
+  const double *xb_, *zb_, *xl_, *zl_;
+  double cx_, cz_, dv_;
+  LaneTop2<W> mob_;
+  V ves_ = {}, lab_ = {};
+  V2 sx_ = {0.0, 0.0}, sz_ = {0.0, 0.0};  // even and odd particles
+};
+
+// The scan of positions already moved: W at a time, then as described above.
+template <int W, bool kLab>
+DisplacementMaxima DisplacementScanKernel(std::size_t n, const double* __restrict x, const double* __restrict z,
+                                          const DisplacementReference& ref) {
+  using V = Lanes<W>;
+  LaneDisplacementScan<W, kLab> scan(ref);
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) scan.AddLanes(i, LoadLanes<V>(x + i), LoadLanes<V>(z + i));
+  DisplacementMaxima d = scan.Finish();
+  for (; i + 2 <= n; i += 2) {
+    double dx0, dz0, dx1, dz1;
+    scan.AddOne(d, i, x[i], z[i], dx0, dz0);
+    scan.AddOne(d, i + 1, x[i + 1], z[i + 1], dx1, dz1);
+    scan.AddPairSums(dx0, dz0, dx1, dz1);
+  }
+  scan.Sums(d);
+  if (i < n) {
+    double dx, dz;
+    scan.AddOne(d, i, x[i], z[i], dx, dz);
+    d.sum_x += dx;
+    d.sum_z += dz;
+  }
+  return d;
+}
+
+// One particle's kick-drift (KickDriftAt); returns its new x and z.
 inline void KickDriftOne(std::size_t i, double dt, double h, double* __restrict x, double* __restrict z,
                          double* __restrict vx, double* __restrict vz, double* __restrict vsx,
-                         double* __restrict vsz, const double* __restrict fx, const double* __restrict fz,
-                         const DisplacementReference& ref, DisplacementMaxima& d, double& dx, double& dz) {
+                         double* __restrict vsz, const double* __restrict fx, const double* __restrict fz) {
   const double ax = h * fx[i], az = h * fz[i];
   const double ux = vx[i] + ax, uz = vz[i] + az;
   vx[i] = ux;
   vz[i] = uz;
-  const double px = x[i] + dt * ux, pz = z[i] + dt * uz;
-  x[i] = px;
-  z[i] = pz;
+  x[i] += dt * ux;
+  z[i] += dt * uz;
   vsx[i] = ux + ax;
   vsz[i] = uz + az;
-  dx = px - ref.x_build[i];
-  dz = pz - ref.z_build[i];
-  const double mx = dx - ref.shift_x, mz = dz - ref.shift_z, wz = dz - ref.vessel_dz;
-  AddTop2(d.mobile2, d.mobile2_second, mx * mx + mz * mz);
-  d.vessel2 = std::max(d.vessel2, dx * dx + wz * wz);
-  if constexpr (kLab) {
-    const double lx = px - ref.x_lab[i], lz = pz - ref.z_lab[i];
-    d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
-  }
 }
 
+// The kick-drift and the scan of its new positions in one pass.
 template <int W, bool kLab>
 DisplacementMaxima KickDriftScanKernel(std::size_t n, double dt, double h, double* __restrict x,
                                        double* __restrict z, double* __restrict vx, double* __restrict vz,
                                        double* __restrict vsx, double* __restrict vsz, const double* __restrict fx,
                                        const double* __restrict fz, const DisplacementReference& ref) {
   using V = Lanes<W>;
-  const double* __restrict xb = ref.x_build;
-  const double* __restrict zb = ref.z_build;
-  const double* __restrict xl = ref.x_lab;
-  const double* __restrict zl = ref.z_lab;
-  const double cx = ref.shift_x, cz = ref.shift_z, dv = ref.vessel_dz;
-  LaneTop2<W> mob;
-  V ves = {}, lab = {};
-  V2 sx = {0.0, 0.0}, sz = {0.0, 0.0};  // even and odd particles
+  LaneDisplacementScan<W, kLab> scan(ref);
   std::size_t i = 0;
   for (; i + W <= n; i += W) {
     const V ax = h * LoadLanes<V>(fx + i), az = h * LoadLanes<V>(fz + i);
@@ -95,35 +167,22 @@ DisplacementMaxima KickDriftScanKernel(std::size_t n, double dt, double h, doubl
     StoreLanes(z + i, pz);
     StoreLanes(vsx + i, ux + ax);
     StoreLanes(vsz + i, uz + az);
-    const V dx = px - LoadLanes<V>(xb + i), dz = pz - LoadLanes<V>(zb + i);
-    const V mx = dx - cx, mz = dz - cz, wz = dz - dv;
-    mob.Add(mx * mx + mz * mz);
-    ves = Max(ves, dx * dx + wz * wz);
-    for (int k = 0; k < W; k += 2) {
-      sx += V2{dx[k], dx[k + 1]};
-      sz += V2{dz[k], dz[k + 1]};
-    }
-    if constexpr (kLab) {
-      const V lx = px - LoadLanes<V>(xl + i), lz = pz - LoadLanes<V>(zl + i);
-      lab = Max(lab, lx * lx + lz * lz);
-    }
+    scan.AddLanes(i, px, pz);
   }
-  DisplacementMaxima d;
-  mob.Finish(d.mobile2, d.mobile2_second);
-  d.vessel2 = MaxLane(ves);
-  d.lab2 = MaxLane(lab);
+  DisplacementMaxima d = scan.Finish();
   for (; i + 2 <= n; i += 2) {
     double dx0, dz0, dx1, dz1;
-    KickDriftOne<kLab>(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref, d, dx0, dz0);
-    KickDriftOne<kLab>(i + 1, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref, d, dx1, dz1);
-    sx += V2{dx0, dx1};
-    sz += V2{dz0, dz1};
+    KickDriftOne(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
+    KickDriftOne(i + 1, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
+    scan.AddOne(d, i, x[i], z[i], dx0, dz0);
+    scan.AddOne(d, i + 1, x[i + 1], z[i + 1], dx1, dz1);
+    scan.AddPairSums(dx0, dz0, dx1, dz1);
   }
-  d.sum_x = sx[0] + sx[1];
-  d.sum_z = sz[0] + sz[1];
+  scan.Sums(d);
   if (i < n) {
     double dx, dz;
-    KickDriftOne<kLab>(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz, ref, d, dx, dz);
+    KickDriftOne(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
+    scan.AddOne(d, i, x[i], z[i], dx, dz);
     d.sum_x += dx;
     d.sum_z += dz;
   }
