@@ -11,13 +11,14 @@
 // largest mobile displacements, the vessel's and the lab's) do not depend on
 // the order they are taken in (for numbers: a NaN displacement, a blown-up
 // state that the next health check ends, can leave another second largest).
-// The particles past the last multiple of W
-// are done in pairs as the two-lane scan does them, and a last odd one alone.
+// The particles past the last multiple of W are done in pairs as the two-lane
+// scan does them, and a last odd one alone.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 
+#include "integrate.hpp"
 #include "rebuild_criterion.hpp"
 #include "simd.hpp"
 
@@ -48,8 +49,7 @@ struct LaneTop2 {
 // The displacement scan of the new positions: relative to the common shift
 // (mobile pairs), to the vessel's displacement (its walls) and, with kLab,
 // since the lab-fixed walls' build. Fed W particles at a time (AddLanes),
-// then Finish() reduces the lanes, then the rest one at a time (AddOne)
-// with their sums added in pairs (AddPairSums) and a last odd one alone.
+// then the rest (Rest).
 template <int W, bool kLab>
 class LaneDisplacementScan {
  public:
@@ -72,13 +72,34 @@ class LaneDisplacementScan {
       lab_ = Max(lab_, lx * lx + lz * lz);
     }
   }
-  DisplacementMaxima Finish() const {
+
+  // The particles from i to n (fewer than W), already moved: into the maxima
+  // one at a time, their sums in pairs as the two-lane scan adds them, then a
+  // last odd one; with the lanes reduced, the result.
+  DisplacementMaxima Rest(std::size_t i, std::size_t n, const double* __restrict x, const double* __restrict z) {
     DisplacementMaxima d;
     mob_.Finish(d.mobile2, d.mobile2_second);
     d.vessel2 = MaxLane(ves_);
     d.lab2 = MaxLane(lab_);
+    for (; i + 2 <= n; i += 2) {
+      double dx0, dz0, dx1, dz1;
+      AddOne(d, i, x[i], z[i], dx0, dz0);
+      AddOne(d, i + 1, x[i + 1], z[i + 1], dx1, dz1);
+      sx_ += V2{dx0, dx1};
+      sz_ += V2{dz0, dz1};
+    }
+    d.sum_x = sx_[0] + sx_[1];
+    d.sum_z = sz_[0] + sz_[1];
+    if (i < n) {
+      double dx, dz;
+      AddOne(d, i, x[i], z[i], dx, dz);
+      d.sum_x += dx;
+      d.sum_z += dz;
+    }
     return d;
   }
+
+ private:
   // One particle into the maxima of d; its displacement in dx, dz.
   void AddOne(DisplacementMaxima& d, std::size_t i, double x, double z, double& dx, double& dz) const {
     dx = x - xb_[i];
@@ -91,17 +112,7 @@ class LaneDisplacementScan {
       d.lab2 = std::max(d.lab2, lx * lx + lz * lz);
     }
   }
-  void AddPairSums(double dx0, double dz0, double dx1, double dz1) {
-    sx_ += V2{dx0, dx1};
-    sz_ += V2{dz0, dz1};
-  }
-  // The sums so far (even + odd accumulator) into d.
-  void Sums(DisplacementMaxima& d) const {
-    d.sum_x = sx_[0] + sx_[1];
-    d.sum_z = sz_[0] + sz_[1];
-  }
 
- private:
   const double *xb_, *zb_, *xl_, *zl_;
   double cx_, cz_, dv_;
   LaneTop2<W> mob_;
@@ -109,7 +120,7 @@ class LaneDisplacementScan {
   V2 sx_ = {0.0, 0.0}, sz_ = {0.0, 0.0};  // even and odd particles
 };
 
-// The scan of positions already moved: W at a time, then as described above.
+// The scan of positions already moved.
 template <int W, bool kLab>
 DisplacementMaxima DisplacementScanKernel(std::size_t n, const double* __restrict x, const double* __restrict z,
                                           const DisplacementReference& ref) {
@@ -117,38 +128,11 @@ DisplacementMaxima DisplacementScanKernel(std::size_t n, const double* __restric
   LaneDisplacementScan<W, kLab> scan(ref);
   std::size_t i = 0;
   for (; i + W <= n; i += W) scan.AddLanes(i, LoadLanes<V>(x + i), LoadLanes<V>(z + i));
-  DisplacementMaxima d = scan.Finish();
-  for (; i + 2 <= n; i += 2) {
-    double dx0, dz0, dx1, dz1;
-    scan.AddOne(d, i, x[i], z[i], dx0, dz0);
-    scan.AddOne(d, i + 1, x[i + 1], z[i + 1], dx1, dz1);
-    scan.AddPairSums(dx0, dz0, dx1, dz1);
-  }
-  scan.Sums(d);
-  if (i < n) {
-    double dx, dz;
-    scan.AddOne(d, i, x[i], z[i], dx, dz);
-    d.sum_x += dx;
-    d.sum_z += dz;
-  }
-  return d;
+  return scan.Rest(i, n, x, z);
 }
 
-// One particle's kick-drift (KickDriftAt); returns its new x and z.
-inline void KickDriftOne(std::size_t i, double dt, double h, double* __restrict x, double* __restrict z,
-                         double* __restrict vx, double* __restrict vz, double* __restrict vsx,
-                         double* __restrict vsz, const double* __restrict fx, const double* __restrict fz) {
-  const double ax = h * fx[i], az = h * fz[i];
-  const double ux = vx[i] + ax, uz = vz[i] + az;
-  vx[i] = ux;
-  vz[i] = uz;
-  x[i] += dt * ux;
-  z[i] += dt * uz;
-  vsx[i] = ux + ax;
-  vsz[i] = uz + az;
-}
-
-// The kick-drift and the scan of its new positions in one pass.
+// The kick-drift (KickDriftAt in every lane) and the scan of its new
+// positions in one pass.
 template <int W, bool kLab>
 DisplacementMaxima KickDriftScanKernel(std::size_t n, double dt, double h, double* __restrict x,
                                        double* __restrict z, double* __restrict vx, double* __restrict vz,
@@ -169,24 +153,8 @@ DisplacementMaxima KickDriftScanKernel(std::size_t n, double dt, double h, doubl
     StoreLanes(vsz + i, uz + az);
     scan.AddLanes(i, px, pz);
   }
-  DisplacementMaxima d = scan.Finish();
-  for (; i + 2 <= n; i += 2) {
-    double dx0, dz0, dx1, dz1;
-    KickDriftOne(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
-    KickDriftOne(i + 1, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
-    scan.AddOne(d, i, x[i], z[i], dx0, dz0);
-    scan.AddOne(d, i + 1, x[i + 1], z[i + 1], dx1, dz1);
-    scan.AddPairSums(dx0, dz0, dx1, dz1);
-  }
-  scan.Sums(d);
-  if (i < n) {
-    double dx, dz;
-    KickDriftOne(i, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
-    scan.AddOne(d, i, x[i], z[i], dx, dz);
-    d.sum_x += dx;
-    d.sum_z += dz;
-  }
-  return d;
+  for (std::size_t j = i; j < n; ++j) KickDriftAt(j, dt, h, x, z, vx, vz, vsx, vsz, fx, fz);
+  return scan.Rest(i, n, x, z);
 }
 
 }  // namespace
