@@ -147,7 +147,12 @@ constexpr SelectionTable MakeSelectionTable() {
   }
   return t;
 }
-constexpr SelectionTable kSelection4 = MakeSelectionTable();
+// One table per object, built at compile time (a function-local constant:
+// a namespace-scope one in a header is an ODR hazard to clang-tidy).
+inline const SelectionTable& Selection4() {
+  static constexpr SelectionTable kTable = MakeSelectionTable();
+  return kTable;
+}
 }  // namespace
 
 // Writes first + k for every set bit k of `bits` (k < W), lowest k first, at
@@ -158,12 +163,12 @@ template <int W>
 inline std::size_t AppendSelected(std::int32_t* out, std::size_t n, std::int32_t first, unsigned bits) {
   if constexpr (W == 4) {
 #if defined(__SSE2__)
-    const __m128i lanes = _mm_load_si128(reinterpret_cast<const __m128i*>(kSelection4.lanes[bits]));
+    const __m128i lanes = _mm_load_si128(reinterpret_cast<const __m128i*>(Selection4().lanes[bits]));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out + n), _mm_add_epi32(lanes, _mm_set1_epi32(first)));
 #else
-    for (int k = 0; k < 4; ++k) out[n + static_cast<std::size_t>(k)] = first + kSelection4.lanes[bits][k];
+    for (int k = 0; k < 4; ++k) out[n + static_cast<std::size_t>(k)] = first + Selection4().lanes[bits][k];
 #endif
-    return n + static_cast<std::size_t>(kSelection4.count[bits]);
+    return n + static_cast<std::size_t>(Selection4().count[bits]);
   } else if constexpr (W == 8) {
     n = AppendSelected<4>(out, n, first, bits & 15U);
     return AppendSelected<4>(out, n, first + 4, bits >> 4);
