@@ -260,9 +260,16 @@ if r=$(h5 compare-all "$OUT/slow.h5" "$OUT/slow-ref.h5"); then pass "slow: $r"; 
 # ---------------------------------------------- 3. chain + srun launcher ---
 echo "== 3. VIBROBED_CHAIN=1, srun --mpi=pmix, VIBROBED_GRACE=0: USR1 -> follow-up job (sbatch -n 1)"
 # Grace 0: the case in flight is cut off at once and redone by the follow-up job.
+# The tiny grid with 24-period cases (about 2 s each on one worker): the signal,
+# sent once the first case is done, must find cases left however fast the core
+# is (the 4-period tiny campaign once finished before the signal arrived). The
+# uninterrupted reference runs outside Slurm meanwhile, on the other core.
+write_campaign "$OUT/chain.toml" chain 24.0 "[5.0, 7.0]" 2
+(mpirun -n 2 "$BIN" sweep "$OUT/chain.toml" --out "$OUT/chain-ref.h5" >"$OUT/chain-ref.log" 2>&1) &
+REF_PID=$!
 t=$SECONDS
 j=$(VIBROBED_CHAIN=1 VIBROBED_LAUNCHER=srun VIBROBED_GRACE=0 sbatch --parsable -n 1 --time=5 -J vb-chain -o "$OUT/chain.log" \
-    "$CAMPAIGN_SBATCH" tiny.toml chain.h5)
+    "$CAMPAIGN_SBATCH" chain.toml chain.h5)
 if wait_grep "$OUT/chain.log" 'vibrobed: [1-7]/8 done' 90; then
     scancel --batch --signal=USR1 "$j"
     note "sent USR1 to the batch shell of job $j after $((SECONDS - t)) s"
@@ -295,10 +302,17 @@ check "chain: /runs is sweep:75 resume:0" [ "$(h5 runs "$OUT/chain.h5")" == "swe
 check "chain: grace 0 from VIBROBED_GRACE" grep -q "job $j, restart 0\]: .*grace 0 s" "$OUT/chain.log"
 n=$(h5 interrupted "$OUT/chain.h5" || echo error)
 check "chain: the case in flight was cut off and redone ($n interrupted attempt(s))" [ "$n" == 1 ]
-if r=$(h5 compare "$OUT/chain.h5" "$OUT/tiny.h5"); then
-    pass "chain: bitwise equal to the uninterrupted tiny archive of 1: $r"
+if wait "$REF_PID"; then
+    pass "chain: reference run (mpirun -n 2 outside Slurm)"
 else
-    fail "chain: differs from the tiny archive of 1: $r"
+    fail "chain: reference run failed"
+    diagnose "$OUT/chain-ref.log"
+fi
+REF_PID=""
+if r=$(h5 compare "$OUT/chain.h5" "$OUT/chain-ref.h5"); then
+    pass "chain: bitwise equal to the uninterrupted run: $r"
+else
+    fail "chain: differs from the uninterrupted run: $r"
 fi
 
 # --------------------------------------------- 4. forced failure, reruns ---
