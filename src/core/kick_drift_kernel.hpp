@@ -27,7 +27,7 @@ namespace vibrobed {
 // instruction set, which no other object can stand in for at link time.
 namespace {
 
-// The two largest of a stream, per lane (simd.hpp's Top2 for W lanes).
+// The two largest of a stream, per lane (AddTop2 of simd.hpp in every lane).
 template <int W>
 struct LaneTop2 {
   Lanes<W> first = {}, second = {};
@@ -40,8 +40,8 @@ struct LaneTop2 {
     a = first[0];
     b = second[0];
     for (int k = 1; k < W; ++k) {
-      b = std::max(std::max(b, second[k]), std::min(a, first[k]));
-      a = std::max(a, first[k]);
+      AddTop2(a, b, first[k]);
+      b = std::max(b, second[k]);
     }
   }
 };

@@ -193,27 +193,8 @@ inline void StoreLanes(double* p, V v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-// Unaligned two-lane load and store.
-inline V2 Load(const double* p) {
-  V2 v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void Store(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
-
-// The two largest of a stream, per lane: first' = max(first, v), second' =
-// max(second, min(first, v)); and of two lanes or a scalar at the end.
-struct Top2 {
-  V2 first = {0.0, 0.0}, second = {0.0, 0.0};
-  void Add(V2 v) {
-    second = Max(second, Min(first, v));
-    first = Max(first, v);
-  }
-  void Finish(double& a, double& b) const {
-    a = std::max(first[0], first[1]);
-    b = std::max(std::min(first[0], first[1]), std::max(second[0], second[1]));
-  }
-};
+// The two largest of a stream: first' = max(first, v), second' = max(second,
+// min(first, v)).
 inline void AddTop2(double& first, double& second, double v) {
   second = std::max(second, std::min(first, v));
   first = std::max(first, v);
